@@ -1,0 +1,15 @@
+# Compiler flags shared by every dustdem target.
+add_library(dustdem_flags INTERFACE)
+target_compile_options(dustdem_flags INTERFACE -Wall -Wextra -Wshadow)
+if(DUSTDEM_WERROR)
+  target_compile_options(dustdem_flags INTERFACE -Werror)
+endif()
+if(DUSTDEM_NATIVE)
+  target_compile_options(dustdem_flags INTERFACE -march=native)
+endif()
+# -O3 for Release (CMake's default Release is -O3 -DNDEBUG for GCC; state it explicitly).
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG" CACHE STRING "" FORCE)
+# No -ffast-math: the physics needs IEEE semantics for bitwise-reproducible runs.
+# -fno-math-errno only drops the errno side effect of sqrt, so sqrt loops can vectorize;
+# results are unchanged.
+target_compile_options(dustdem_flags INTERFACE -fno-math-errno)

@@ -1,0 +1,109 @@
+#pragma once
+// Rolling, sliding and twisting springs with their inelastic limits (PHYSICS §4, Wada et al.
+// 2007). Pure functions of the contact pointers n_i, n_j (lab frame, unit vectors from each
+// centre to the contact point), the normal n_c (unit, from j to i) and the twist angle φ.
+#include "vec3.hpp"
+
+namespace dustdem::tangential {
+
+struct Params {
+  double r1 = 0;         // monomer radius [m]
+  double R = 0;          // reduced radius r1/2 [m]
+  double k_r = 0;        // rolling spring [N/m]
+  double k_s = 0;        // sliding spring [N/m]
+  double k_t = 0;        // twisting spring [N m/rad]
+  double xi_crit = 0;    // critical rolling displacement [m]
+  double zeta_crit = 0;  // critical sliding displacement [m]
+  double phi_crit = 0;   // critical twisting angle [rad]
+};
+
+// PHYSICS §4.3 displacements.
+constexpr Vec3 rolling_displacement(const Params& p, Vec3 n_i, Vec3 n_j) { return p.R * (n_i + n_j); }
+constexpr Vec3 sliding_displacement(const Params& p, Vec3 n_i, Vec3 n_j, Vec3 n_c) {
+  const Vec3 dn = n_i - n_j;
+  return p.r1 * (dn - dot(dn, n_c) * n_c);
+}
+
+// PHYSICS §4.4 spring energies.
+constexpr double rolling_energy(const Params& p, Vec3 xi) { return 0.5 * p.k_r * dot(xi, xi); }
+constexpr double sliding_energy(const Params& p, Vec3 zeta) { return 0.5 * p.k_s * dot(zeta, zeta); }
+constexpr double twisting_energy(const Params& p, double phi) { return 0.5 * p.k_t * phi * phi; }
+
+struct Dissipation {
+  double roll = 0, slide = 0, twist = 0;  // energy removed from each spring this step [J]
+};
+
+// PHYSICS §4.5: move the pointers so the sliding and then the rolling displacement sit at
+// their critical values, and clamp |φ| ≤ φ_crit symmetrically (the [DS] one-sided clamp is a
+// bug). The energy each spring loses is returned as dissipated (exact U before − U after).
+inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, Vec3& n_j, double& phi) {
+  Dissipation lost;
+  {  // 1. sliding: n_i and n_j move in opposite directions, ξ unchanged to first order.
+    const Vec3 zeta = sliding_displacement(p, n_i, n_j, n_c);
+    const double zn = norm(zeta);
+    if (zn > p.zeta_crit) {
+      const Vec3 c = (1.0 - p.zeta_crit / zn) * zeta;
+      const double cn = norm(c);
+      if (cn > 0.0) {
+        const Vec3 ch = (1.0 / cn) * c;
+        const double ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
+        const double aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
+        const double before = sliding_energy(p, zeta);
+        n_i = normalized(n_i - (ai / (2.0 * p.r1)) * c);
+        n_j = normalized(n_j + (aj / (2.0 * p.r1)) * c);
+        lost.slide = before - sliding_energy(p, sliding_displacement(p, n_i, n_j, n_c));
+      }
+    }
+  }
+  {  // 2. rolling: both pointers move the same way, ζ unchanged to first order.
+    const Vec3 xi = rolling_displacement(p, n_i, n_j);
+    const double xn = norm(xi);
+    if (xn > p.xi_crit) {
+      const Vec3 c = (1.0 - p.xi_crit / xn) * xi;
+      const double cn = norm(c);
+      if (cn > 0.0) {
+        const Vec3 ch = (1.0 / cn) * c;
+        const double ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
+        const double aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
+        const double before = rolling_energy(p, xi);
+        n_i = normalized(n_i - (ai / (2.0 * p.R)) * c);
+        n_j = normalized(n_j - (aj / (2.0 * p.R)) * c);
+        lost.roll = before - rolling_energy(p, rolling_displacement(p, n_i, n_j));
+      }
+    }
+  }
+  // 3. twisting, symmetric clamp.
+  if (std::fabs(phi) > p.phi_crit) {
+    const double before = twisting_energy(p, phi);
+    phi = std::copysign(p.phi_crit, phi);
+    lost.twist = before - twisting_energy(p, phi);
+  }
+  return lost;
+}
+
+struct ForceTorque {
+  Vec3 force_i;   // tangential force on i (force on j is −force_i)
+  Vec3 torque_i;  // total spring torque on i
+  Vec3 torque_j;  // total spring torque on j
+};
+
+// PHYSICS §4.4: exact gradients of U_r, U_s, U_t. d is the centre distance |r_ij|.
+inline ForceTorque spring_forces(const Params& p, Vec3 n_c, double d, Vec3 n_i, Vec3 n_j, double phi) {
+  const Vec3 dn = n_i - n_j;
+  const Vec3 zeta = p.r1 * (dn - dot(dn, n_c) * n_c);
+  const Vec3 xi = p.R * (n_i + n_j);
+  ForceTorque out;
+  out.force_i = (p.k_s * (p.r1 / d) * dot(dn, n_c)) * zeta;
+  const Vec3 t_roll = (-p.k_r * p.R) * cross(n_i, xi);
+  const Vec3 t_twist = (-p.k_t * phi) * n_c;
+  out.torque_i = (-p.k_s * p.r1) * cross(n_i, zeta) + t_roll + t_twist;
+  out.torque_j = (p.k_s * p.r1) * cross(n_j, zeta) - t_roll - t_twist;
+  return out;
+}
+
+// PHYSICS §4.3 twisting update: φ += Δt (ω_i − ω_j)·n̂_mid, n̂_mid = normalize(n_prev + n_c).
+inline double twist_increment(Vec3 omega_i, Vec3 omega_j, Vec3 n_prev, Vec3 n_c, double dt) {
+  return dt * dot(omega_i - omega_j, normalized(n_prev + n_c));
+}
+
+}  // namespace dustdem::tangential

@@ -1,0 +1,17 @@
+# One doctest executable per area; each is one ctest entry.
+add_library(dustdem_test_main OBJECT test_main.cpp)
+target_link_libraries(dustdem_test_main PUBLIC doctest::doctest dustdem_core)
+
+function(dustdem_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE dustdem_test_main doctest::doctest dustdem_core)
+  target_compile_definitions(${name} PRIVATE DUSTDEM_SHARED_DIR="${DUSTDEM_SHARED_DIR}"
+                                             DUSTDEM_BINARY="$<TARGET_FILE:dustdem>")
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+get_filename_component(DUSTDEM_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
+
+dustdem_test(test_material test_material.cpp)
+dustdem_test(test_jkr test_jkr.cpp)
+dustdem_test(test_tangential test_tangential.cpp)

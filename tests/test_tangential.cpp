@@ -1,0 +1,175 @@
+// Tangential springs and inelastic limits with prescribed kinematics, PHYSICS §4, §10.5, §10.6.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include "damping.hpp"
+#include "model/material.hpp"
+#include "quaternion.hpp"
+#include "tangential.hpp"
+
+using namespace dustdem;
+
+namespace {
+
+// Two spheres with fixed centres on the z axis (n_c = +e_z from j to i) at d = 2r1 − δ0,
+// spun with prescribed angular velocities; pointers are body-fixed (PHYSICS §4.1 option a).
+struct PrescribedPair {
+  Material mat = Material::from(Material::preset("ice"));
+  tangential::Params p = mat.tangential_params();
+  Vec3 n_c{0, 0, 1};
+  double d = 2 * mat.r1 - mat.delta0;
+  Quat q_i, q_j;
+  Vec3 b_i{0, 0, -1}, b_j{0, 0, 1};  // n_i = −n_c, n_j = +n_c at creation
+  double phi = 0;
+  tangential::Dissipation total;
+
+  // One step: rotate, twist, apply the limits, return the spring forces.
+  tangential::ForceTorque step(Vec3 w_i, Vec3 w_j, double dt) {
+    q_i = rotate_by(q_i, w_i, dt);
+    q_j = rotate_by(q_j, w_j, dt);
+    phi += tangential::twist_increment(w_i, w_j, n_c, n_c, dt);
+    const Mat3 r_i = rotation_matrix(q_i), r_j = rotation_matrix(q_j);
+    Vec3 n_i = apply(r_i, b_i), n_j = apply(r_j, b_j);
+    const auto lost = tangential::apply_inelastic_limits(p, n_c, n_i, n_j, phi);
+    total.roll += lost.roll;
+    total.slide += lost.slide;
+    total.twist += lost.twist;
+    b_i = apply_transpose(r_i, n_i);
+    b_j = apply_transpose(r_j, n_j);
+    return tangential::spring_forces(p, n_c, d, n_i, n_j, phi);
+  }
+  Vec3 n_i() const { return apply(rotation_matrix(q_i), b_i); }
+  Vec3 n_j() const { return apply(rotation_matrix(q_j), b_j); }
+};
+
+}  // namespace
+
+TEST_CASE("rolling saturates at xi_crit with torque k_r R xi_crit and dissipates as stated (§10.5)") {
+  PrescribedPair pr;
+  const double omega = 1e-3 / pr.mat.tc, dt = 0.1 * pr.mat.tc;
+  const Vec3 e{1, 0, 0};
+  const double R = pr.mat.R, xic = pr.mat.xi_crit, kr = pr.mat.k_r;
+  double worst_zeta = 0, t = 0, E_at_quarter = -1, t_quarter = 0;
+  bool elastic_checked = false;
+  tangential::ForceTorque ft{};
+  for (int k = 1; k <= 20000; ++k) {
+    ft = pr.step(omega * e, -omega * e, dt);
+    t = k * dt;
+    const Vec3 xi = tangential::rolling_displacement(pr.p, pr.n_i(), pr.n_j());
+    worst_zeta = std::fmax(worst_zeta, norm(tangential::sliding_displacement(pr.p, pr.n_i(), pr.n_j(), pr.n_c)));
+    if (2 * R * std::sin(omega * t) < 0.9 * xic) {
+      CHECK(norm(xi) == doctest::Approx(2 * R * std::sin(omega * t)).epsilon(1e-9));
+      elastic_checked = true;
+    } else if (2 * R * omega * t > 1.1 * xic) {
+      REQUIRE(norm(xi) == doctest::Approx(xic).epsilon(1e-3));
+    }
+    // E_roll: the work to advance the rolling displacement by πR/2 in the plastic regime.
+    if (E_at_quarter < 0 && 2 * R * omega * t > 2 * xic) { E_at_quarter = pr.total.roll; t_quarter = t; }
+  }
+  CHECK(elastic_checked);
+  CHECK(worst_zeta < 1e-12 * pr.mat.r1);
+  CHECK(norm(ft.torque_i) == doctest::Approx(kr * R * xic).epsilon(1e-3));
+  CHECK(norm(ft.torque_i) == doctest::Approx(1.508e-16).epsilon(1e-3));
+  CHECK(pr.total.roll == doctest::Approx(kr * xic * (2 * R * omega * t - xic)).epsilon(0.01));
+  CHECK(pr.total.slide == 0.0);
+  // Energy per πR/2 of rolling path after saturation.
+  const double path = 2 * R * omega * (t - t_quarter);
+  CHECK(path > std::numbers::pi * R / 2);
+  const double per_quarter = (pr.total.roll - E_at_quarter) * (std::numbers::pi * R / 2) / path;
+  CHECK(per_quarter == doctest::Approx(pr.mat.E_roll).epsilon(0.01));
+  CHECK(pr.mat.E_roll == doctest::Approx(2.369e-16).epsilon(1e-3));
+}
+
+TEST_CASE("sliding saturates at zeta_crit with force k_s zeta_crit (§10.6)") {
+  PrescribedPair pr;
+  const double omega = 1e-3 / pr.mat.tc, dt = 0.1 * pr.mat.tc;
+  const Vec3 e{1, 0, 0};
+  const double r1 = pr.mat.r1, zc = pr.mat.zeta_crit, ks = pr.mat.k_s;
+  double worst_xi = 0, t = 0;
+  tangential::ForceTorque ft{};
+  for (int k = 1; k <= 5000; ++k) {
+    ft = pr.step(omega * e, omega * e, dt);
+    t = k * dt;
+    worst_xi = std::fmax(worst_xi, norm(tangential::rolling_displacement(pr.p, pr.n_i(), pr.n_j())));
+    const double zeta = norm(tangential::sliding_displacement(pr.p, pr.n_i(), pr.n_j(), pr.n_c));
+    if (2 * r1 * omega * t > 1.1 * zc) REQUIRE(zeta == doctest::Approx(zc).epsilon(1e-3));
+    if (2 * r1 * std::sin(omega * t) < 0.9 * zc) CHECK(zeta == doctest::Approx(2 * r1 * std::sin(omega * t)).epsilon(1e-9));
+  }
+  CHECK(worst_xi < 1e-12 * r1);
+  CHECK(norm(ft.force_i) == doctest::Approx(ks * zc).epsilon(0.01));
+  CHECK(norm(ft.force_i) == doctest::Approx(3.410e-8).epsilon(0.01));
+  CHECK(dot(ft.force_i, pr.n_c) == doctest::Approx(0.0).epsilon(1e-20));  // ⟂ n_c: no virial
+  CHECK(pr.total.slide == doctest::Approx(ks * zc * (2 * r1 * omega * t - zc)).epsilon(0.01));
+}
+
+TEST_CASE("twisting saturates at phi_crit for both signs (§10.6)") {
+  for (double sign : {+1.0, -1.0}) {
+    CAPTURE(sign);
+    PrescribedPair pr;
+    const double omega = sign * 1e-3 / pr.mat.tc, dt = 0.1 * pr.mat.tc;
+    tangential::ForceTorque ft{};
+    for (int k = 1; k <= 2000; ++k) ft = pr.step(omega * pr.n_c, -omega * pr.n_c, dt);
+    CHECK(pr.phi == doctest::Approx(sign * pr.mat.phi_crit).epsilon(1e-12));
+    CHECK(norm(ft.torque_i) == doctest::Approx(pr.mat.k_t * pr.mat.phi_crit).epsilon(1e-6));
+    CHECK(dot(ft.torque_i, pr.n_c) * sign < 0);  // restoring
+    const double total_twist = 2 * std::fabs(omega) * 2000 * dt;
+    CHECK(pr.total.twist == doctest::Approx(pr.mat.k_t * pr.mat.phi_crit * (total_twist - pr.mat.phi_crit)).epsilon(1e-3));
+  }
+}
+
+TEST_CASE("Newton's third law and angular momentum balance for random configurations") {
+  const Material mat = Material::from(Material::preset("ice"));
+  const auto p = mat.tangential_params();
+  std::mt19937_64 rng(42);
+  std::normal_distribution<double> g(0.0, 1.0);
+  for (int trial = 0; trial < 1000; ++trial) {
+    const Vec3 n_c = normalized(Vec3{g(rng), g(rng), g(rng)});
+    const double d = 2 * mat.r1 - mat.delta0 * (1 + 0.5 * g(rng));
+    const Vec3 n_i = normalized(-n_c + 0.01 * Vec3{g(rng), g(rng), g(rng)});
+    const Vec3 n_j = normalized(n_c + 0.01 * Vec3{g(rng), g(rng), g(rng)});
+    const double phi = 0.01 * g(rng);
+    const auto ft = tangential::spring_forces(p, n_c, d, n_i, n_j, phi);
+    const Vec3 r_ij = d * n_c;  // x_i − x_j
+    const Vec3 balance = ft.torque_i + ft.torque_j + cross(r_ij, ft.force_i);
+    const double scale = p.k_s * mat.r1 * mat.r1 * 0.02;
+    CHECK(norm(balance) < 1e-12 * scale);
+    CHECK(std::fabs(dot(ft.force_i, n_c)) < 1e-10 * norm(ft.force_i) + 1e-30);  // round-off of the projection
+  }
+}
+
+TEST_CASE("rigid co-rotation of the pair produces no spring displacement (objectivity)") {
+  const Material mat = Material::from(Material::preset("ice"));
+  const auto p = mat.tangential_params();
+  const Vec3 w{0.3 / mat.tc, -0.5 / mat.tc, 0.8 / mat.tc};  // one rigid angular velocity
+  const double dt = 0.01 * mat.tc, d = 2 * mat.r1 - mat.delta0;
+  Quat q_i, q_j, q_body;
+  const Vec3 n0 = normalized(Vec3{1, 2, 3});
+  const Vec3 b_i = -n0, b_j = n0;
+  Vec3 n_prev = n0;
+  double phi = 0;
+  for (int k = 0; k < 5000; ++k) {
+    q_i = rotate_by(q_i, w, dt);
+    q_j = rotate_by(q_j, w, dt);
+    q_body = rotate_by(q_body, w, dt);  // the pair axis rotates rigidly with them
+    const Vec3 n_c = apply(rotation_matrix(q_body), n0);
+    phi += tangential::twist_increment(w, w, n_prev, n_c, dt);
+    n_prev = n_c;
+    const Vec3 n_i = apply(rotation_matrix(q_i), b_i), n_j = apply(rotation_matrix(q_j), b_j);
+    REQUIRE(norm(tangential::rolling_displacement(p, n_i, n_j)) < 1e-13 * mat.r1);
+    REQUIRE(norm(tangential::sliding_displacement(p, n_i, n_j, n_c)) < 1e-13 * mat.r1);
+    const auto ft = tangential::spring_forces(p, n_c, d, n_i, n_j, phi);
+    REQUIRE(norm(ft.force_i) < 1e-12 * p.k_s * mat.r1);
+  }
+  CHECK(phi == 0.0);
+}
+
+TEST_CASE("damping force opposes the relative normal velocity (§3)") {
+  const Material mat = Material::from(Material::preset("ice"));
+  const double c = 0.01 * mat.m / mat.tc;
+  CHECK(c == doctest::Approx(2.163e-10).epsilon(1e-3));
+  CHECK(damping::normal_force(c, +1.0) == doctest::Approx(-c));  // separating → attractive
+  CHECK(damping::normal_force(c, -2.0) == doctest::Approx(2 * c));
+}

@@ -1,0 +1,33 @@
+// dustdem: the command-line driver. Parses options, sets up logging, runs one subcommand;
+// every error becomes one line on stderr and a non-zero exit.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <string>
+
+#include <spdlog/spdlog.h>
+
+#include "app/commands.hpp"
+#include "dustdem_version.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"dustdem: DEM compression of porous dust aggregates"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", dustdem::kVersion);
+  std::string log_level = "info";
+  app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
+      ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
+  app.parse_complete_callback([&] { spdlog::set_level(spdlog::level::from_str(log_level)); });
+
+  dustdem::app::add_material_command(app);
+  dustdem::app::add_check_kernels_command(app);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  } catch (const std::exception& e) {
+    spdlog::error("{}", e.what());
+    return 1;
+  }
+  return 0;
+}
