@@ -15,3 +15,6 @@ get_filename_component(DUSTDEM_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLU
 dustdem_test(test_material test_material.cpp)
 dustdem_test(test_jkr test_jkr.cpp)
 dustdem_test(test_tangential test_tangential.cpp)
+dustdem_test(test_aggregate test_aggregate.cpp)
+dustdem_test(test_cli test_cli.cpp)
+add_dependencies(test_cli dustdem)

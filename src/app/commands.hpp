@@ -7,5 +7,7 @@ namespace dustdem::app {
 
 void add_material_command(CLI::App& app);
 void add_check_kernels_command(CLI::App& app);
+void add_aggregate_command(CLI::App& app);
+void add_export_command(CLI::App& app);
 
 }  // namespace dustdem::app

@@ -1,0 +1,165 @@
+#include "io/h5.hpp"
+
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace dustdem::h5 {
+
+Handle& Handle::operator=(Handle&& o) noexcept {
+  if (this != &o) {
+    if (id_ >= 0 && close_) close_(id_);
+    id_ = o.id_;
+    close_ = o.close_;
+    o.id_ = -1;
+  }
+  return *this;
+}
+
+Handle::~Handle() {
+  if (id_ >= 0 && close_) close_(id_);
+}
+
+void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+void File::fail(const std::string& what) const { throw std::runtime_error(fmt::format("{}: {}", path_, what)); }
+
+File File::create(const std::string& path) {
+  quiet_errors();
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
+  if (id < 0) throw std::runtime_error(fmt::format("{}: cannot create HDF5 file (exists or directory not writable)", path));
+  return File(path, Handle(id, H5Fclose));
+}
+
+File File::open_read(const std::string& path) {
+  quiet_errors();
+  if (H5Fis_hdf5(path.c_str()) <= 0)
+    throw std::runtime_error(fmt::format("{}: not a readable HDF5 file (missing, truncated or another format)", path));
+  const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (id < 0) throw std::runtime_error(fmt::format("{}: cannot open HDF5 file (truncated or corrupt)", path));
+  return File(path, Handle(id, H5Fclose));
+}
+
+void File::flush() const {
+  if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) fail("flush failed");
+}
+
+void File::create_group(const std::string& name) const {
+  const hid_t g = H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  if (g < 0) fail(fmt::format("cannot create group '{}'", name));
+  H5Gclose(g);
+}
+
+bool File::has(const std::string& name) const { return H5Lexists(id(), name.c_str(), H5P_DEFAULT) > 0; }
+
+namespace {
+
+void write_raw(const File& f, const std::string& name, hid_t type, const void* data, std::size_t rows, std::size_t cols) {
+  const hsize_t dims[2] = {rows, cols};
+  Handle space(H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), H5Sclose);
+  Handle set(H5Dcreate2(f.id(), name.c_str(), type, space.id(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  if (set.id() < 0 || (rows > 0 && H5Dwrite(set.id(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0))
+    throw std::runtime_error(fmt::format("{}: cannot write dataset '{}'", f.path(), name));
+}
+
+template <class T>
+std::vector<T> read_raw(const File& f, const std::string& name, hid_t type, std::size_t cols, std::size_t* rows_out) {
+  if (!f.has(name)) throw std::runtime_error(fmt::format("{}: missing dataset '{}'", f.path(), name));
+  Handle set(H5Dopen2(f.id(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (set.id() < 0) throw std::runtime_error(fmt::format("{}: cannot open dataset '{}'", f.path(), name));
+  Handle space(H5Dget_space(set.id()), H5Sclose);
+  const int rank = H5Sget_simple_extent_ndims(space.id());
+  hsize_t dims[2] = {0, 1};
+  if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(space.id(), dims, nullptr) < 0)
+    throw std::runtime_error(fmt::format("{}: dataset '{}' has rank {}, expected 1 or 2", f.path(), name, rank));
+  const std::size_t got_cols = rank == 2 ? dims[1] : 1;
+  if (got_cols != cols)
+    throw std::runtime_error(fmt::format("{}: dataset '{}' has {} columns, expected {}", f.path(), name, got_cols, cols));
+  std::vector<T> out(dims[0] * got_cols);
+  if (!out.empty() && H5Dread(set.id(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
+    throw std::runtime_error(fmt::format("{}: cannot read dataset '{}' (truncated or corrupt file)", f.path(), name));
+  if (rows_out) *rows_out = dims[0];
+  return out;
+}
+
+Handle open_object(const File& f, const std::string& on) {
+  const hid_t o = H5Oopen(f.id(), on.c_str(), H5P_DEFAULT);
+  if (o < 0) throw std::runtime_error(fmt::format("{}: missing object '{}'", f.path(), on));
+  return Handle(o, H5Oclose);
+}
+
+void set_attr(const File& f, const std::string& key, const std::string& on, hid_t type, const void* v) {
+  Handle obj = open_object(f, on);
+  Handle space(H5Screate(H5S_SCALAR), H5Sclose);
+  if (H5Aexists(obj.id(), key.c_str()) > 0) H5Adelete(obj.id(), key.c_str());
+  Handle attr(H5Acreate2(obj.id(), key.c_str(), type, space.id(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
+  if (attr.id() < 0 || H5Awrite(attr.id(), type, v) < 0)
+    throw std::runtime_error(fmt::format("{}: cannot write attribute '{}'", f.path(), key));
+}
+
+Handle open_attr(const File& f, const std::string& key, const std::string& on) {
+  Handle obj = open_object(f, on);
+  if (H5Aexists(obj.id(), key.c_str()) <= 0)
+    throw std::runtime_error(fmt::format("{}: missing attribute '{}' on '{}'", f.path(), key, on));
+  return Handle(H5Aopen(obj.id(), key.c_str(), H5P_DEFAULT), H5Aclose);
+}
+
+}  // namespace
+
+void File::write(const std::string& name, const std::vector<double>& data, std::size_t cols) const {
+  write_raw(*this, name, H5T_NATIVE_DOUBLE, data.data(), data.size() / cols, cols);
+}
+void File::write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const {
+  write_raw(*this, name, H5T_NATIVE_INT64, data.data(), data.size() / cols, cols);
+}
+void File::write(const std::string& name, const std::vector<std::uint8_t>& data) const {
+  write_raw(*this, name, H5T_NATIVE_UINT8, data.data(), data.size(), 1);
+}
+std::vector<double> File::read_doubles(const std::string& name, std::size_t cols, std::size_t* rows) const {
+  return read_raw<double>(*this, name, H5T_NATIVE_DOUBLE, cols, rows);
+}
+std::vector<std::int64_t> File::read_int64s(const std::string& name, std::size_t cols, std::size_t* rows) const {
+  return read_raw<std::int64_t>(*this, name, H5T_NATIVE_INT64, cols, rows);
+}
+std::vector<std::uint8_t> File::read_bytes(const std::string& name) const {
+  return read_raw<std::uint8_t>(*this, name, H5T_NATIVE_UINT8, 1, nullptr);
+}
+
+void File::set(const std::string& key, double v, const std::string& on) const { set_attr(*this, key, on, H5T_NATIVE_DOUBLE, &v); }
+void File::set(const std::string& key, std::int64_t v, const std::string& on) const { set_attr(*this, key, on, H5T_NATIVE_INT64, &v); }
+void File::set(const std::string& key, const std::string& v, const std::string& on) const {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(type.id(), v.size() + 1);
+  set_attr(*this, key, on, type.id(), v.c_str());
+}
+
+bool File::has_attribute(const std::string& key, const std::string& on) const {
+  if (on != "/" && !has(on)) return false;
+  Handle obj = open_object(*this, on);
+  return H5Aexists(obj.id(), key.c_str()) > 0;
+}
+
+double File::get_double(const std::string& key, const std::string& on) const {
+  Handle a = open_attr(*this, key, on);
+  double v = 0;
+  if (H5Aread(a.id(), H5T_NATIVE_DOUBLE, &v) < 0) fail(fmt::format("attribute '{}' is not a number", key));
+  return v;
+}
+std::int64_t File::get_int(const std::string& key, const std::string& on) const {
+  Handle a = open_attr(*this, key, on);
+  std::int64_t v = 0;
+  if (H5Aread(a.id(), H5T_NATIVE_INT64, &v) < 0) fail(fmt::format("attribute '{}' is not an integer", key));
+  return v;
+}
+std::string File::get_string(const std::string& key, const std::string& on) const {
+  Handle a = open_attr(*this, key, on);
+  Handle type(H5Aget_type(a.id()), H5Tclose);
+  if (H5Tget_class(type.id()) != H5T_STRING) fail(fmt::format("attribute '{}' is not a string", key));
+  const std::size_t size = H5Tget_size(type.id());
+  std::string s(size, '\0');
+  if (H5Aread(a.id(), type.id(), s.data()) < 0) fail(fmt::format("cannot read attribute '{}'", key));
+  s.resize(s.find('\0') == std::string::npos ? size : s.find('\0'));
+  return s;
+}
+
+}  // namespace dustdem::h5

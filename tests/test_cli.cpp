@@ -1,0 +1,106 @@
+// The dustdem executable: subcommands, bad input gives one clear line and a non-zero exit.
+#include <doctest/doctest.h>
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "test_paths.hpp"
+
+namespace {
+
+struct Result {
+  int rc;
+  std::string output;
+};
+
+Result run(const std::string& args) {
+  const std::string cmd = dustdem_binary() + " " + args + " 2>&1";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
+  const int status = pclose(pipe.release());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+}  // namespace
+
+TEST_CASE("material: presets, JSON keys, bad names and values") {
+  const auto ice = run("material ice --json");
+  CHECK(ice.rc == 0);
+  for (const char* key : {"r1", "R", "E_star", "G_star", "a0", "delta0", "delta_c", "Fc", "tc", "m", "I", "c0", "k_r", "k_s",
+                          "k_t", "xi_crit", "zeta_crit", "phi_crit", "E_roll"})
+    CHECK(ice.output.find(std::string("\"") + key + "\":") != std::string::npos);
+  CHECK(ice.output.find("\"a0\": 1.23712") != std::string::npos);
+  const auto text = run("material glass");
+  CHECK(text.rc == 0);
+  CHECK(text.output.find("Pa") != std::string::npos);
+  CHECK(run("material custom --gamma 0.1 --young 7e9 --poisson 0.25 --density 1000 --radius 1e-7").rc == 0);
+  const auto incomplete = run("material custom --gamma 0.1");
+  CHECK(incomplete.rc != 0);
+  CHECK(incomplete.output.find("--young") != std::string::npos);
+  const auto unknown = run("material copper");
+  CHECK(unknown.rc != 0);
+  CHECK(unknown.output.find("unknown preset 'copper'") != std::string::npos);
+  for (const char* bad : {"--poisson 0.5", "--poisson -1", "--young -3", "--density 0", "--gamma nan", "--radius -1e-7"}) {
+    CAPTURE(bad);
+    const auto r = run(std::string("material ice ") + bad);
+    CHECK(r.rc != 0);
+    CHECK(r.output.find("material:") != std::string::npos);
+  }
+  CHECK(run("material ice --no-such-option").rc != 0);
+  CHECK(run("no-such-command").rc != 0);
+}
+
+TEST_CASE("aggregate: writes a file; refuses to overwrite, bad N, unwritable paths, leaving nothing behind") {
+  const auto dir = test_dir("cli_aggregate");
+  const std::string out = dir + "/agg.h5";
+  const auto ok = run("aggregate --n 256 --seed 3 -o " + out);
+  CHECK(ok.rc == 0);
+  CHECK(ok.output.find("fractal dimension") != std::string::npos);
+  CHECK(std::filesystem::exists(out));
+  const auto again = run("aggregate --n 256 --seed 3 -o " + out);
+  CHECK(again.rc != 0);
+  CHECK(again.output.find("--force") != std::string::npos);
+  CHECK(run("aggregate --n 256 --seed 4 --force -o " + out).rc == 0);
+  const auto not_pow2 = run("aggregate --n 300 -o " + dir + "/b.h5");
+  CHECK(not_pow2.rc != 0);
+  CHECK(not_pow2.output.find("2^k") != std::string::npos);
+  CHECK(run("aggregate --n 1 --type bpca -o " + dir + "/c.h5").rc != 0);
+  CHECK(run("aggregate --n 300 --type bpca -o " + dir + "/d.h5").rc == 0);
+  const auto no_dir = run("aggregate --n 64 -o " + dir + "/missing/e.h5");
+  CHECK(no_dir.rc != 0);
+  CHECK(no_dir.output.find("does not exist") != std::string::npos);
+  // Nothing partial: only the two complete files are in the folder.
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) { ++files; CHECK(e.path().extension() == ".h5"); }
+  CHECK(files == 2);
+}
+
+TEST_CASE("export: LAMMPS data file of an aggregate") {
+  const auto dir = test_dir("cli_export");
+  REQUIRE(run("aggregate --n 64 --seed 2 -o " + dir + "/a.h5").rc == 0);
+  REQUIRE(run("export " + dir + "/a.h5 --lammps-data " + dir + "/a.data").rc == 0);
+  std::ifstream in(dir + "/a.data");
+  std::string line, all;
+  int atom_lines = 0;
+  bool in_atoms = false;
+  while (std::getline(in, line)) {
+    all += line + "\n";
+    if (line.rfind("Atoms # sphere", 0) == 0) { in_atoms = true; continue; }
+    if (in_atoms && !line.empty()) ++atom_lines;
+  }
+  CHECK(all.find("64 atoms") != std::string::npos);
+  CHECK(all.find("xlo xhi") != std::string::npos);
+  CHECK(atom_lines == 64);
+  CHECK(run("export " + dir + "/a.h5 --lammps-data " + dir + "/a.data").rc != 0);  // exists
+  std::ofstream(dir + "/junk.h5") << "junk";
+  const auto junk = run("export " + dir + "/junk.h5 --lammps-data " + dir + "/j.data");
+  CHECK(junk.rc != 0);
+  CHECK(junk.output.find("junk.h5") != std::string::npos);
+}

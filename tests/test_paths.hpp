@@ -1,0 +1,13 @@
+#pragma once
+// Scratch folders for tests (under the build tree, fresh per call) and the dustdem binary.
+#include <filesystem>
+#include <string>
+
+inline std::string test_dir(const std::string& name) {
+  const auto dir = std::filesystem::current_path() / "test_scratch" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir.string();
+}
+
+inline std::string dustdem_binary() { return DUSTDEM_BINARY; }
