@@ -31,6 +31,7 @@ constexpr double twisting_energy(const Params& p, double phi) { return 0.5 * p.k
 
 struct Dissipation {
   double roll = 0, slide = 0, twist = 0;  // energy removed from each spring this step [J]
+  bool pointers_moved = false;            // a sliding or rolling correction was applied
 };
 
 // PHYSICS §4.5: move the pointers so the sliding and then the rolling displacement sit at
@@ -52,6 +53,7 @@ inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, 
         n_i = normalized(n_i - (ai / (2.0 * p.r1)) * c);
         n_j = normalized(n_j + (aj / (2.0 * p.r1)) * c);
         lost.slide = before - sliding_energy(p, sliding_displacement(p, n_i, n_j, n_c));
+        lost.pointers_moved = true;
       }
     }
   }
@@ -69,6 +71,7 @@ inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, 
         n_i = normalized(n_i - (ai / (2.0 * p.R)) * c);
         n_j = normalized(n_j - (aj / (2.0 * p.R)) * c);
         lost.roll = before - rolling_energy(p, rolling_displacement(p, n_i, n_j));
+        lost.pointers_moved = true;
       }
     }
   }

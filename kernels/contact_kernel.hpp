@@ -1,0 +1,76 @@
+#pragma once
+// One contact, one step: JKR + damping along n_c, twisting update, inelastic pointer
+// corrections and the three springs (PHYSICS §2-§4, in the order of §5 steps 5-6).
+// Pure function of explicit inputs; the engine's loop gathers inputs from the SoA arrays.
+#include "damping.hpp"
+#include "jkr.hpp"
+#include "tangential.hpp"
+#include "vec3.hpp"
+
+namespace dustdem {
+
+struct ContactLaw {
+  double two_r1 = 0;        // contact forms at d ≤ 2r1
+  double inv_delta0 = 0;    // x = (2r1 − d)/δ0
+  double Fc = 0, Fc_delta0 = 0;
+  double damping = 0;       // k_n m / t_c [kg/s]
+  double dt = 0;
+  tangential::Params springs;
+  bool inelastic = true;    // PHYSICS §4.5 limits on (off only for conservation tests)
+  const jkr::YTable* table = nullptr;
+};
+
+struct ContactInput {
+  Vec3 r;          // x_a − x_b − s L (minimum image) [m]
+  Vec3 v;          // v_a − v_b − s L̇ [m/s]
+  Vec3 w_a, w_b;   // angular velocities (half step) [rad/s]
+  const Mat3* rot_a;
+  const Mat3* rot_b;
+};
+
+struct ContactState {   // updated in place
+  Vec3 body_a, body_b;  // body-frame pointers
+  double phi;           // twisting angle
+  Vec3 n_prev;          // previous normal
+};
+
+struct ContactOutput {
+  Vec3 force_a;         // total force on a (on b: −force_a)
+  Vec3 torque_a, torque_b;
+  double d = 0, x = 0;  // centre distance, x = δ/δ0
+  double F_jkr = 0, F_damp = 0;  // normal force scalars (+ repulsive)
+  tangential::Dissipation lost;
+  bool broken = false;  // x < x_break: the contact must be deleted; no force
+};
+
+inline ContactOutput evaluate_contact(const ContactLaw& law, const ContactInput& in, ContactState& st) {
+  ContactOutput out;
+  const double d = norm(in.r);
+  out.d = d;
+  out.x = (law.two_r1 - d) * law.inv_delta0;
+  if (out.x < jkr::x_break) {  // PHYSICS §2: deleted below x_break, y(x) never evaluated there
+    out.broken = true;
+    return out;
+  }
+  const Vec3 n_c = (1.0 / d) * in.r;
+  out.F_jkr = law.Fc * law.table->z(out.x);
+  out.F_damp = damping::normal_force(law.damping, dot(in.v, n_c));  // PHYSICS §3
+  // PHYSICS §4.3 twisting, with ω^{n+1/2} and the mid-step normal.
+  st.phi += tangential::twist_increment(in.w_a, in.w_b, st.n_prev, n_c, law.dt);
+  st.n_prev = n_c;
+  Vec3 n_a = apply(*in.rot_a, st.body_a), n_b = apply(*in.rot_b, st.body_b);
+  if (law.inelastic) {
+    out.lost = tangential::apply_inelastic_limits(law.springs, n_c, n_a, n_b, st.phi);
+    if (out.lost.pointers_moved) {  // PHYSICS §4.5 step 4: back to the body frame
+      st.body_a = apply_transpose(*in.rot_a, n_a);
+      st.body_b = apply_transpose(*in.rot_b, n_b);
+    }
+  }
+  const auto ft = tangential::spring_forces(law.springs, n_c, d, n_a, n_b, st.phi);
+  out.force_a = (out.F_jkr + out.F_damp) * n_c + ft.force_i;
+  out.torque_a = ft.torque_i;
+  out.torque_b = ft.torque_j;
+  return out;
+}
+
+}  // namespace dustdem

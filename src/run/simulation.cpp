@@ -1,0 +1,484 @@
+#include "run/simulation.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "aggregate/structure.hpp"
+#include "quaternion.hpp"
+
+namespace dustdem {
+
+namespace {
+
+// Fixed-size blocks for deterministic reductions: each block is summed in order by one
+// thread, then the blocks in order, so sums do not depend on the thread count.
+constexpr std::int64_t kBlock = 1024;
+
+Vec3 load(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z, std::size_t k) {
+  return {x[k], y[k], z[k]};
+}
+void store(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, std::size_t k, Vec3 v) {
+  x[k] = v.x; y[k] = v.y; z[k] = v.z;
+}
+
+}  // namespace
+
+double stable_dt_limit_tc(const Material& m) {
+  const double omega_max = 1.7 * std::sqrt(7.0 * m.k_s / m.m);  // PHYSICS §5
+  return 2.0 / (omega_max * m.tc);
+}
+
+Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& positions, const std::vector<Bond>& bonds)
+    : cfg_(config), mat_(config.material) {
+  validate(positions, bonds);
+  dt_ = cfg_.dt_tc * mat_.tc;
+  law_.two_r1 = 2 * mat_.r1;
+  law_.inv_delta0 = 1.0 / mat_.delta0;
+  law_.Fc = mat_.Fc;
+  law_.Fc_delta0 = mat_.Fc * mat_.delta0;
+  law_.damping = cfg_.kn * mat_.m / mat_.tc;  // PHYSICS §3
+  law_.dt = dt_;
+  law_.springs = mat_.tangential_params();
+  if (!cfg_.springs) law_.springs.k_r = law_.springs.k_s = law_.springs.k_t = 0;
+  law_.inelastic = cfg_.inelastic;
+  law_.table = &table_;
+
+  // PHYSICS §6.5: the box is centred on the aggregate's bounding box.
+  Vec3 lo = positions[0], hi = positions[0];
+  for (const auto& x : positions) {
+    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+  }
+  const Vec3 centre = 0.5 * (lo + hi);
+  box_ = {cfg_.box_length > 0 ? cfg_.box_length : initial_box_length(positions, mat_.r1), cfg_.cv, mat_.tc};
+  L_ = box_.L0;
+  p_.resize(positions.size());
+  for (std::size_t k = 0; k < positions.size(); ++k) {
+    const Vec3 x = cfg_.box_length > 0 ? positions[k] : positions[k] - centre;
+    if (!(std::fabs(x.x) < L_ / 2 && std::fabs(x.y) < L_ / 2 && std::fabs(x.z) < L_ / 2))
+      throw std::invalid_argument(fmt::format("particle {} at ({:.6g}, {:.6g}, {:.6g}) m lies outside the box of edge {:.6g} m",
+                                              k, x.x, x.y, x.z, L_));
+    store(p_.x, p_.y, p_.z, k, x);
+  }
+  skin_ = cfg_.skin_r1 * mat_.r1;
+  cutoff_ = 2 * mat_.r1 + skin_;
+  for (const auto& b : bonds) create_contact(static_cast<std::int32_t>(b.i), static_cast<std::int32_t>(b.j));
+  rebuild(cfg_.resort_every != 0);
+  compute_forces(false);
+}
+
+void Simulation::validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const {
+  const Material& m = cfg_.material;
+  const double limit = stable_dt_limit_tc(m);
+  if (!(std::isfinite(cfg_.dt_tc) && cfg_.dt_tc > 0))
+    throw std::invalid_argument(fmt::format("time step dt = {} t_c must be a positive number", cfg_.dt_tc));
+  if (cfg_.dt_tc > limit)
+    throw std::invalid_argument(fmt::format(
+        "time step dt = {} t_c exceeds the stability limit {:.3f} t_c of the stiffest (sliding-rotation) mode, "
+        "2/omega_max with omega_max = 1.7 sqrt(7 k_s/m) (PHYSICS 5)", cfg_.dt_tc, limit));
+  if (!(std::isfinite(cfg_.kn) && cfg_.kn >= 0)) throw std::invalid_argument(fmt::format("damping k_n = {} must be >= 0", cfg_.kn));
+  if (!(std::isfinite(cfg_.cv) && cfg_.cv >= 0)) throw std::invalid_argument(fmt::format("compression rate C_v = {} must be >= 0", cfg_.cv));
+  if (!(cfg_.skin_r1 > 0 && cfg_.skin_r1 < 2)) throw std::invalid_argument(fmt::format("skin = {} r1 must lie in (0, 2)", cfg_.skin_r1));
+  if (positions.empty()) throw std::invalid_argument("the aggregate has no particles");
+  for (std::size_t k = 0; k < positions.size(); ++k)
+    if (!std::isfinite(positions[k].x) || !std::isfinite(positions[k].y) || !std::isfinite(positions[k].z))
+      throw std::invalid_argument(fmt::format("position of particle {} is not finite", k));
+  if (positions.size() > 1 && bonds.empty()) throw std::invalid_argument("the aggregate has no bonds");
+  const auto n = static_cast<std::int64_t>(positions.size());
+  for (std::size_t k = 0; k < bonds.size(); ++k) {
+    const auto& b = bonds[k];
+    if (b.i < 0 || b.j < 0 || b.i >= n || b.j >= n || b.i == b.j)
+      throw std::invalid_argument(fmt::format("bond {} = ({}, {}) does not name two particles", k, b.i, b.j));
+    const double d = norm(positions[b.i] - positions[b.j]);
+    if (d > 2 * m.r1 + m.delta_c || d < 2 * m.r1 - 2 * m.delta0)
+      throw std::invalid_argument(fmt::format("bond {} = ({}, {}) is not touching: d = {:.9g} r1 (a contact needs "
+                                              "2 - 2 delta0/r1 <= d/r1 <= 2 + delta_c/r1)", k, b.i, b.j, d / m.r1));
+  }
+  // Overlap deeper than any contact can hold: d < 2r1 − 2δ0, found with the cell search.
+  Particles probe;
+  probe.resize(positions.size());
+  double extent = 0;
+  for (const auto& x : positions) extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
+  const double big_box = 4 * extent + 10 * m.r1;
+  for (std::size_t k = 0; k < positions.size(); ++k) store(probe.x, probe.y, probe.z, k, positions[k]);
+  NeighbourSearch search;
+  const double deep = 2 * m.r1 - 2 * m.delta0;
+  const double L = std::max(big_box, 3 * deep);
+  const auto pairs = search.candidate_pairs(probe, L, std::max(deep, L / (1 << 20) * 1.0001));
+  for (const auto& pr : pairs)
+    if (norm(positions[pr.a] - positions[pr.b]) < deep)
+      throw std::invalid_argument(fmt::format("particles {} and {} overlap: d = {:.9g} r1 < 2 - 2 delta0/r1 = {:.9g}", pr.a, pr.b,
+                                              norm(positions[pr.a] - positions[pr.b]) / m.r1, deep / m.r1));
+}
+
+double Simulation::filling_factor() const {
+  return 4.0 * std::numbers::pi * mat_.r1 * mat_.r1 * mat_.r1 * static_cast<double>(p_.size()) / (3.0 * L_ * L_ * L_);
+}
+
+void Simulation::create_contact(std::int32_t ia, std::int32_t ib) {
+  if (p_.id[ia] > p_.id[ib]) std::swap(ia, ib);  // slot end a holds the smaller id
+  const double inv_L = 1.0 / L_;
+  Vec3 r = load(p_.x, p_.y, p_.z, ia) - load(p_.x, p_.y, p_.z, ib);
+  r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
+  const Vec3 n_c = normalized(r);
+  const Mat3 ra = rotation_matrix({p_.qw[ia], p_.qx[ia], p_.qy[ia], p_.qz[ia]});
+  const Mat3 rb = rotation_matrix({p_.qw[ib], p_.qx[ib], p_.qy[ib], p_.qz[ib]});
+  // PHYSICS §4.1: n_a = −n_c, n_b = +n_c, frozen in the body frames; φ = 0; n_prev = n_c.
+  c_.insert(pair_key(p_.id[ia], p_.id[ib]), ia, ib, apply_transpose(ra, -n_c), apply_transpose(rb, n_c), 0.0, n_c);
+  gather_stale_ = true;
+}
+
+void Simulation::rebuild(bool resort) {
+  if (resort) {
+    const auto order = search_.morton_order(p_, L_, cutoff_);
+    p_.permute(order);
+    std::vector<std::int64_t> new_index(order.size());
+    for (std::size_t k = 0; k < order.size(); ++k) new_index[order[k]] = static_cast<std::int64_t>(k);
+    c_.remap_particles(new_index);
+    // Slots follow the particles (both ends near in memory), in a deterministic order.
+    std::vector<std::int64_t> slots(c_.size());
+    for (std::size_t s = 0; s < slots.size(); ++s) slots[s] = static_cast<std::int64_t>(s);
+    std::sort(slots.begin(), slots.end(), [&](std::int64_t u, std::int64_t v) {
+      const auto ku = std::minmax(c_.a[u], c_.b[u]), kv = std::minmax(c_.a[v], c_.b[v]);
+      return ku < kv;
+    });
+    c_.reorder_slots(slots);
+    gather_stale_ = true;
+  }
+  auto pairs = search_.candidate_pairs(p_, L_, cutoff_);
+  candidates_.clear();
+  for (const auto& pr : pairs)
+    if (c_.find(pair_key(p_.id[pr.a], p_.id[pr.b])) < 0) candidates_.push_back(pr);
+  L_build_ = L_;
+  drift_bound_ = 0;
+  ++rebuilds_;
+}
+
+void Simulation::maybe_rebuild(bool force_resort) {
+  // A pair can approach by at most 2 × (largest displacement) + √3 ΔL (image motion).
+  const bool stale = 2 * drift_bound_ + std::sqrt(3.0) * (L_build_ - L_) > skin_;
+  if (force_resort) rebuild(true);
+  else if (stale) rebuild(cfg_.resort_every < 0);
+}
+
+void Simulation::kick() {
+  const double hm = 0.5 * dt_ / mat_.m, hi = 0.5 * dt_ / mat_.I;
+  const auto n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
+  for (std::int64_t k = 0; k < n; ++k) {
+    p_.vx[k] += hm * p_.fx[k]; p_.vy[k] += hm * p_.fy[k]; p_.vz[k] += hm * p_.fz[k];
+    p_.wx[k] += hi * p_.tx[k]; p_.wy[k] += hi * p_.ty[k]; p_.wz[k] += hi * p_.tz[k];
+  }
+}
+
+void Simulation::drift_and_wrap() {
+  const auto n = static_cast<std::int64_t>(p_.size());
+  const double dt = dt_, limit2 = mat_.r1 * mat_.r1 / (dt * dt);
+  double v2max = 0;
+  int bad = 0;
+#pragma omp parallel for schedule(static) reduction(max : v2max) reduction(| : bad) if (n > cfg_.parallel_min)
+  for (std::int64_t k = 0; k < n; ++k) {
+    const double v2 = p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
+    bad |= !(v2 <= limit2) || !std::isfinite(p_.wx[k] + p_.wy[k] + p_.wz[k]);
+    v2max = std::max(v2max, v2);
+    p_.x[k] += dt * p_.vx[k]; p_.y[k] += dt * p_.vy[k]; p_.z[k] += dt * p_.vz[k];
+    const Quat q = rotate_by({p_.qw[k], p_.qx[k], p_.qy[k], p_.qz[k]}, {p_.wx[k], p_.wy[k], p_.wz[k]}, dt);
+    p_.qw[k] = q.w; p_.qx[k] = q.x; p_.qy[k] = q.y; p_.qz[k] = q.z;
+  }
+  if (bad) {
+    for (std::int64_t k = 0; k < n; ++k) {
+      const double v2 = p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
+      if (!(v2 <= limit2) || !std::isfinite(p_.wx[k] + p_.wy[k] + p_.wz[k]))
+        throw std::runtime_error(fmt::format("blow-up at step {}: particle id {} has |v| dt = {:.3g} r1 (limit 1 r1) "
+                                             "or a non-finite state", step_ + 1, p_.id[k], std::sqrt(v2) * dt / mat_.r1));
+    }
+  }
+  drift_bound_ += std::sqrt(v2max) * dt;
+  t_ += dt;
+  L_ = box_.length(t_);  // PHYSICS §6.1 closed form
+  const double L = L_, half = 0.5 * L_, Ldot = box_.rate(t_);
+  // PHYSICS §6.3: a particle leaving through a face re-enters as its image, velocity converted.
+  const auto wrap = [&](double& x, double& v) {
+    while (x >= half) { x -= L; v -= Ldot; }
+    while (x < -half) { x += L; v += Ldot; }
+  };
+#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
+  for (std::int64_t k = 0; k < n; ++k) {
+    wrap(p_.x[k], p_.vx[k]);
+    wrap(p_.y[k], p_.vy[k]);
+    wrap(p_.z[k], p_.vz[k]);
+  }
+}
+
+void Simulation::detect_new_contacts() {
+  const auto m = static_cast<std::int64_t>(candidates_.size());
+  const double inv_L = 1.0 / L_, L = L_, touch2 = 4 * mat_.r1 * mat_.r1;
+  std::vector<std::vector<std::int64_t>> found(static_cast<std::size_t>(omp_get_max_threads()));
+#pragma omp parallel if (m > cfg_.parallel_min)
+  {
+    auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::int64_t k = 0; k < m; ++k) {
+      const auto [a, b] = candidates_[k];
+      double rx = p_.x[a] - p_.x[b], ry = p_.y[a] - p_.y[b], rz = p_.z[a] - p_.z[b];
+      rx -= L * image_shift(rx, inv_L);
+      ry -= L * image_shift(ry, inv_L);
+      rz -= L * image_shift(rz, inv_L);
+      if (rx * rx + ry * ry + rz * rz <= touch2) mine.push_back(k);  // PHYSICS §2: forms at d ≤ 2r1
+    }
+  }
+  std::vector<std::int64_t> formed;
+  for (auto& v : found) formed.insert(formed.end(), v.begin(), v.end());
+  if (formed.empty()) return;
+  std::sort(formed.begin(), formed.end());
+  for (auto k : formed) {
+    const auto [a, b] = candidates_[k];
+    create_contact(a, b);
+    // Snap-in: the potential jumps from 0 to U_N(x) (PHYSICS §2, §10.7 ledger).
+    const double inv_L2 = 1.0 / L_;
+    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
+    r = r - L_ * Vec3{image_shift(r.x, inv_L2), image_shift(r.y, inv_L2), image_shift(r.z, inv_L2)};
+    const double x = (2 * mat_.r1 - norm(r)) / mat_.delta0;
+    lost_.snap_in -= jkr::potential_of_y(table_.y(x)) * mat_.Fc * mat_.delta0;
+  }
+  for (auto it = formed.rbegin(); it != formed.rend(); ++it) {
+    candidates_[*it] = candidates_.back();
+    candidates_.pop_back();
+  }
+}
+
+void Simulation::compute_rotations() {
+  const auto n = static_cast<std::int64_t>(p_.size());
+  rot_.resize(p_.size());
+#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
+  for (std::int64_t k = 0; k < n; ++k) rot_[k] = rotation_matrix({p_.qw[k], p_.qx[k], p_.qy[k], p_.qz[k]});
+}
+
+void Simulation::compute_forces(bool advance_state) {
+  // The initial evaluation (t = 0, or after a test sets velocities) must not advance φ.
+  ContactLaw law = law_;
+  if (!advance_state) law.dt = 0;
+  {
+    auto timer = timers_.time(Phase::Forces);
+    compute_rotations();
+    const std::size_t nc = c_.size();
+    for (auto* v : {&out_fx_, &out_fy_, &out_fz_, &out_tax_, &out_tay_, &out_taz_, &out_tbx_, &out_tby_, &out_tbz_, &out_d_,
+                    &out_x_, &out_fn_, &out_fd_})
+      v->resize(nc);
+    out_broken_.assign(nc, 0);
+    const std::int64_t blocks = (static_cast<std::int64_t>(nc) + kBlock - 1) / kBlock;
+    struct BlockSums {
+      double vir_jkr = 0, vir_damp = 0, f_jkr = 0, f_pos = 0, roll = 0, slide = 0, twist = 0, damp = 0;
+      std::int64_t n_pos = 0, broken = 0;
+    };
+    std::vector<BlockSums> bs(static_cast<std::size_t>(blocks));
+    const double inv_L = 1.0 / L_, L = L_, Ldot = box_.rate(t_);
+    const double inv_damp = law_.damping > 0 ? 1.0 / law_.damping : 0.0;
+#pragma omp parallel for schedule(static) if (blocks > cfg_.parallel_min / kBlock)
+    for (std::int64_t blk = 0; blk < blocks; ++blk) {
+      BlockSums s;
+      const std::int64_t end = std::min<std::int64_t>(static_cast<std::int64_t>(nc), (blk + 1) * kBlock);
+      for (std::int64_t k = blk * kBlock; k < end; ++k) {
+        const std::int32_t a = c_.a[k], b = c_.b[k];
+        Vec3 r{p_.x[a] - p_.x[b], p_.y[a] - p_.y[b], p_.z[a] - p_.z[b]};
+        const Vec3 shift{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
+        r = r - L * shift;
+        ContactInput in{r,
+                        Vec3{p_.vx[a] - p_.vx[b], p_.vy[a] - p_.vy[b], p_.vz[a] - p_.vz[b]} - Ldot * shift,  // PHYSICS §6.4
+                        {p_.wx[a], p_.wy[a], p_.wz[a]},
+                        {p_.wx[b], p_.wy[b], p_.wz[b]},
+                        &rot_[a],
+                        &rot_[b]};
+        ContactState st{load(c_.bax, c_.bay, c_.baz, k), load(c_.bbx, c_.bby, c_.bbz, k), c_.phi[k], load(c_.npx, c_.npy, c_.npz, k)};
+        const ContactOutput o = evaluate_contact(law, in, st);
+        out_d_[k] = o.d;
+        out_x_[k] = o.x;
+        if (o.broken) {
+          out_broken_[k] = 1;
+          ++s.broken;
+          out_fn_[k] = out_fd_[k] = 0;
+          store(out_fx_, out_fy_, out_fz_, k, {});
+          store(out_tax_, out_tay_, out_taz_, k, {});
+          store(out_tbx_, out_tby_, out_tbz_, k, {});
+          continue;
+        }
+        store(c_.bax, c_.bay, c_.baz, k, st.body_a);
+        store(c_.bbx, c_.bby, c_.bbz, k, st.body_b);
+        c_.phi[k] = st.phi;
+        store(c_.npx, c_.npy, c_.npz, k, st.n_prev);
+        out_fn_[k] = o.F_jkr;
+        out_fd_[k] = o.F_damp;
+        store(out_fx_, out_fy_, out_fz_, k, o.force_a);
+        store(out_tax_, out_tay_, out_taz_, k, o.torque_a);
+        store(out_tbx_, out_tby_, out_tbz_, k, o.torque_b);
+        s.vir_jkr += o.d * o.F_jkr;
+        s.vir_damp += o.d * o.F_damp;
+        s.f_jkr += o.F_jkr;
+        if (o.x > 0) { s.f_pos += o.F_jkr; ++s.n_pos; }
+        s.roll += o.lost.roll;
+        s.slide += o.lost.slide;
+        s.twist += o.lost.twist;
+        s.damp += o.F_damp * o.F_damp * inv_damp * dt_;  // c v_n² Δt
+      }
+      bs[blk] = s;
+    }
+    sums_ = {};
+    std::int64_t broken = 0;
+    for (const auto& s : bs) {
+      sums_.virial_jkr += s.vir_jkr;
+      sums_.virial_damp += s.vir_damp;
+      sums_.force_jkr += s.f_jkr;
+      sums_.force_positive += s.f_pos;
+      sums_.n_positive += s.n_pos;
+      lost_.roll += s.roll;
+      lost_.slide += s.slide;
+      lost_.twist += s.twist;
+      lost_.damp += s.damp;
+      broken += s.broken;
+    }
+    if (broken > 0) remove_broken_contacts();
+  }
+  auto timer = timers_.time(Phase::Gather);
+  if (gather_stale_) build_gather_index();
+  const auto n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
+  for (std::int64_t k = 0; k < n; ++k) {
+    Vec3 f, t;
+    for (std::int64_t e = gather_start_[k]; e < gather_start_[k + 1]; ++e) {
+      const std::int64_t s = gather_[e] >> 1;
+      if (gather_[e] & 1) {  // side b
+        f -= load(out_fx_, out_fy_, out_fz_, s);
+        t += load(out_tbx_, out_tby_, out_tbz_, s);
+      } else {
+        f += load(out_fx_, out_fy_, out_fz_, s);
+        t += load(out_tax_, out_tay_, out_taz_, s);
+      }
+    }
+    store(p_.fx, p_.fy, p_.fz, k, f);
+    store(p_.tx, p_.ty, p_.tz, k, t);
+  }
+}
+
+void Simulation::remove_broken_contacts() {
+  const auto sp = law_.springs;
+  for (std::int64_t k = static_cast<std::int64_t>(c_.size()) - 1; k >= 0; --k) {
+    if (!out_broken_[k]) continue;
+    const std::int32_t a = c_.a[k], b = c_.b[k];
+    // PHYSICS §2: U_N(x_break) and the spring energies are dissipated with the contact.
+    const Vec3 n_a = apply(rot_[a], load(c_.bax, c_.bay, c_.baz, k)), n_b = apply(rot_[b], load(c_.bbx, c_.bby, c_.bbz, k));
+    const double inv_L = 1.0 / L_;
+    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
+    r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
+    const Vec3 n_c = normalized(r);
+    lost_.breaking += jkr::potential_of_y(jkr::y_break) * mat_.Fc * mat_.delta0 +
+                      tangential::rolling_energy(sp, tangential::rolling_displacement(sp, n_a, n_b)) +
+                      tangential::sliding_energy(sp, tangential::sliding_displacement(sp, n_a, n_b, n_c)) +
+                      tangential::twisting_energy(sp, c_.phi[k]);
+    candidates_.push_back({a, b});
+    c_.erase(static_cast<std::size_t>(k));
+    const std::size_t last = out_fx_.size() - 1;
+    for (auto* v : {&out_fx_, &out_fy_, &out_fz_, &out_tax_, &out_tay_, &out_taz_, &out_tbx_, &out_tby_, &out_tbz_, &out_d_,
+                    &out_x_, &out_fn_, &out_fd_}) {
+      (*v)[k] = (*v)[last];
+      v->pop_back();
+    }
+    out_broken_[k] = out_broken_[last];
+    out_broken_.pop_back();
+  }
+  gather_stale_ = true;
+}
+
+void Simulation::build_gather_index() {
+  const std::size_t n = p_.size(), nc = c_.size();
+  gather_start_.assign(n + 1, 0);
+  for (std::size_t s = 0; s < nc; ++s) { ++gather_start_[c_.a[s] + 1]; ++gather_start_[c_.b[s] + 1]; }
+  for (std::size_t k = 0; k < n; ++k) gather_start_[k + 1] += gather_start_[k];
+  gather_.resize(2 * nc);
+  std::vector<std::int64_t> fill(gather_start_.begin(), gather_start_.end() - 1);
+  for (std::size_t s = 0; s < nc; ++s) {  // slot order within each particle: fixed summation order
+    gather_[fill[c_.a[s]]++] = static_cast<std::int64_t>(2 * s);
+    gather_[fill[c_.b[s]]++] = static_cast<std::int64_t>(2 * s + 1);
+  }
+  gather_stale_ = false;
+}
+
+void Simulation::refresh_forces() { compute_forces(false); }
+
+void Simulation::step() {
+  { auto t = timers_.time(Phase::Kick); kick(); }                 // PHYSICS §5 step 1
+  { auto t = timers_.time(Phase::Drift); drift_and_wrap(); }      // steps 2-3
+  {
+    auto t = timers_.time(Phase::Neighbours);
+    maybe_rebuild(cfg_.resort_every > 0 && (step_ + 1) % cfg_.resort_every == 0);
+  }
+  { auto t = timers_.time(Phase::Contacts); detect_new_contacts(); }  // step 4 (breaking: in the kernel)
+  compute_forces(true);                                           // steps 5-6
+  {
+    auto t = timers_.time(Phase::Kick);
+    kick();                                                       // step 7
+    const auto n = static_cast<std::int64_t>(p_.size());
+    const std::int64_t blocks = (n + kBlock - 1) / kBlock;
+    std::vector<double> ke(static_cast<std::size_t>(blocks));
+#pragma omp parallel for schedule(static) if (blocks > cfg_.parallel_min / kBlock)
+    for (std::int64_t blk = 0; blk < blocks; ++blk) {
+      double s = 0;
+      for (std::int64_t k = blk * kBlock; k < std::min(n, (blk + 1) * kBlock); ++k)
+        s += p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
+      ke[blk] = s;
+    }
+    double s = 0;
+    for (double v : ke) s += v;
+    kinetic_ = 0.5 * mat_.m * s;
+  }
+  ++step_;
+}
+
+void Simulation::run(std::int64_t steps) {
+  for (std::int64_t k = 0; k < steps; ++k) step();
+}
+
+Energies Simulation::energies() const {
+  Energies e;
+  const auto sp = law_.springs;
+  for (std::size_t k = 0; k < p_.size(); ++k) {
+    e.kinetic += 0.5 * mat_.m * (p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k]);
+    e.rotational += 0.5 * mat_.I * (p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k]);
+  }
+  const double inv_L = 1.0 / L_;
+  for (std::size_t k = 0; k < c_.size(); ++k) {
+    const std::int32_t a = c_.a[k], b = c_.b[k];
+    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
+    r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
+    const double d = norm(r);
+    const Vec3 n_c = (1.0 / d) * r;
+    e.normal += jkr::potential_of_y(table_.y((2 * mat_.r1 - d) / mat_.delta0)) * mat_.Fc * mat_.delta0;
+    const Mat3 ra = rotation_matrix({p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]});
+    const Mat3 rb = rotation_matrix({p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]});
+    const Vec3 n_a = apply(ra, load(c_.bax, c_.bay, c_.baz, k)), n_b = apply(rb, load(c_.bbx, c_.bby, c_.bbz, k));
+    e.roll += tangential::rolling_energy(sp, tangential::rolling_displacement(sp, n_a, n_b));
+    e.slide += tangential::sliding_energy(sp, tangential::sliding_displacement(sp, n_a, n_b, n_c));
+    e.twist += tangential::twisting_energy(sp, c_.phi[k]);
+  }
+  return e;
+}
+
+Vec3 Simulation::linear_momentum() const {
+  Vec3 s;
+  for (std::size_t k = 0; k < p_.size(); ++k) s += mat_.m * load(p_.vx, p_.vy, p_.vz, k);
+  return s;
+}
+
+Vec3 Simulation::angular_momentum() const {
+  Vec3 s;
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    s += mat_.m * cross(load(p_.x, p_.y, p_.z, k), load(p_.vx, p_.vy, p_.vz, k)) + mat_.I * load(p_.wx, p_.wy, p_.wz, k);
+  return s;
+}
+
+}  // namespace dustdem

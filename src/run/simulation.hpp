@@ -1,0 +1,141 @@
+#pragma once
+// The DEM engine: state, contact model and the step loop of PHYSICS §5 in a periodic box that
+// shrinks as PHYSICS §6 says. Knows nothing about files or text; observers read its state.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "aggregate/aggregate.hpp"
+#include "contact_kernel.hpp"
+#include "jkr.hpp"
+#include "model/material.hpp"
+#include "run/phase_timer.hpp"
+#include "space/neighbour_search.hpp"
+#include "space/periodic_box.hpp"
+#include "state/contact_map.hpp"
+#include "state/particles.hpp"
+
+namespace dustdem {
+
+struct SimulationConfig {
+  Material material = Material::from(Material::preset("ice"));
+  double dt_tc = 0.1;          // Δt / t_c
+  double kn = 0.01;            // damping coefficient (PHYSICS §3)
+  double cv = 1e-7;            // compression rate (PHYSICS §6.1); 0: fixed box
+  double box_length = 0;       // initial edge L0 [m]; 0: PHYSICS §6.5 from the aggregate
+  double skin_r1 = 0.3;        // Verlet skin / r1
+  int resort_every = -1;       // Morton re-sort: -1 at every rebuild, 0 never, k > 0 every k steps
+  bool inelastic = true;       // PHYSICS §4.5 limits (off only in conservation tests)
+  bool springs = true;         // rolling, sliding, twisting springs (off only in normal-force tests)
+  // Loops over fewer items run on one thread (waking threads costs more than it saves).
+  std::int64_t parallel_min = 4096;
+};
+
+// Maximum stable Δt/t_c (PHYSICS §5): leapfrog needs ω_max Δt < 2 with ω_max = 1.7 (7 k_s/m)^{1/2}.
+double stable_dt_limit_tc(const Material& m);
+
+// Running sums of the energy ledger (PHYSICS §10.7) [J].
+struct Dissipation {
+  double damp = 0, roll = 0, slide = 0, twist = 0, breaking = 0, snap_in = 0;
+  double total() const { return damp + roll + slide + twist + breaking + snap_in; }
+};
+
+// Sums over the current contacts and particles, from the last force evaluation.
+struct StepSums {
+  double virial_jkr = 0;   // Σ d F_N [J]
+  double virial_damp = 0;  // Σ d F_D [J]
+  double force_jkr = 0;    // Σ F_N [N]
+  std::int64_t n_positive = 0;  // contacts with x > 0
+  double force_positive = 0;    // Σ F_N over x > 0
+};
+
+struct Energies {
+  double kinetic = 0, rotational = 0, normal = 0, roll = 0, slide = 0, twist = 0;
+  double total() const { return kinetic + rotational + normal + roll + slide + twist; }
+};
+
+class Simulation {
+ public:
+  // Validates the configuration and the initial state (throws std::invalid_argument with a
+  // clear message), creates the contacts from the bonds, computes the first forces.
+  Simulation(const SimulationConfig& config, const std::vector<Vec3>& positions, const std::vector<Bond>& bonds);
+
+  void step();
+  void run(std::int64_t steps);
+
+  // State (storage order: look particles up through id).
+  const Particles& particles() const { return p_; }
+  Particles& particles_mutable() { return p_; }  // tests set velocities; call refresh_forces() after
+  const ContactMap& contacts() const { return c_; }
+  const SimulationConfig& config() const { return cfg_; }
+  double time() const { return t_; }
+  std::int64_t step_count() const { return step_; }
+  double box_length() const { return L_; }
+  double box_rate() const { return box_.rate(t_); }
+  double dt() const { return dt_; }
+  double filling_factor() const;
+  const PeriodicBox& box() const { return box_; }
+
+  // Per-contact results of the last force evaluation, by slot.
+  const std::vector<double>& contact_distance() const { return out_d_; }
+  const std::vector<double>& contact_x() const { return out_x_; }
+  const std::vector<double>& contact_force_jkr() const { return out_fn_; }
+  const std::vector<double>& contact_force_damp() const { return out_fd_; }
+
+  const StepSums& sums() const { return sums_; }
+  const Dissipation& dissipation() const { return lost_; }
+  double kinetic_energy() const { return kinetic_; }  // translational, at integer steps
+  Energies energies() const;
+  Vec3 linear_momentum() const;
+  Vec3 angular_momentum() const;  // Σ (m x × v + I ω), open space only
+
+  PhaseTimers& timers() { return timers_; }
+  std::int64_t rebuilds() const { return rebuilds_; }
+  std::size_t candidate_count() const { return candidates_.size(); }
+  // Recompute forces from the current state without advancing φ (after tests set velocities).
+  void refresh_forces();
+
+ private:
+  void validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const;
+  void kick();
+  void drift_and_wrap();
+  void maybe_rebuild(bool force_resort);
+  void rebuild(bool resort);
+  void detect_new_contacts();
+  void compute_forces(bool advance_state);
+  void remove_broken_contacts();
+  void build_gather_index();
+  void create_contact(std::int32_t ia, std::int32_t ib);
+  void compute_rotations();
+
+  SimulationConfig cfg_;
+  Material mat_;
+  jkr::YTable table_;
+  ContactLaw law_;
+  PeriodicBox box_;
+  Particles p_;
+  ContactMap c_;
+  NeighbourSearch search_;
+  std::vector<CandidatePair> candidates_;
+  double cutoff_ = 0, skin_ = 0;
+  double L_build_ = 0, drift_bound_ = 0;
+  bool gather_stale_ = true;
+
+  double t_ = 0, L_ = 0, dt_ = 0;
+  std::int64_t step_ = 0, rebuilds_ = 0;
+
+  std::vector<Mat3> rot_;
+  // Per-slot outputs of the force kernel.
+  std::vector<double> out_fx_, out_fy_, out_fz_, out_tax_, out_tay_, out_taz_, out_tbx_, out_tby_, out_tbz_;
+  std::vector<double> out_d_, out_x_, out_fn_, out_fd_;
+  std::vector<std::uint8_t> out_broken_;
+  // Gather index: for particle p, entries gather_[start_[p] .. start_[p+1]) = 2 slot + side.
+  std::vector<std::int64_t> gather_start_, gather_;
+
+  StepSums sums_;
+  Dissipation lost_;
+  double kinetic_ = 0;
+  PhaseTimers timers_;
+};
+
+}  // namespace dustdem

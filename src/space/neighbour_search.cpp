@@ -1,0 +1,102 @@
+#include "space/neighbour_search.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "space/morton.hpp"
+#include "space/periodic_box.hpp"
+
+namespace dustdem {
+
+namespace {
+std::uint32_t cell_coord(double x, double L, int n) {
+  // x ∈ [−L/2, L/2) → [0, n); clamp guards the last ulp.
+  const int c = static_cast<int>(std::floor((x / L + 0.5) * n));
+  return static_cast<std::uint32_t>(std::clamp(c, 0, n - 1));
+}
+std::uint32_t morton_component(std::uint64_t key, int axis) {
+  std::uint32_t v = 0;
+  for (int bit = 0; bit < 21; ++bit) v |= static_cast<std::uint32_t>((key >> (3 * bit + axis)) & 1u) << bit;
+  return v;
+}
+}  // namespace
+
+void NeighbourSearch::bin(const Particles& p, double L, double cutoff) {
+  n_cells_ = static_cast<int>(std::floor(L / cutoff));
+  if (n_cells_ < 3)
+    throw std::runtime_error(fmt::format("box edge {:.4g} m holds fewer than 3 neighbour cells of {:.4g} m", L, cutoff));
+  if (L / cutoff > (1 << 20))
+    throw std::runtime_error(fmt::format("box edge {:.4g} m is more than 2^20 neighbour cells wide", L));
+  const std::size_t n = p.size();
+  cell_key_.resize(n);
+  for (std::size_t k = 0; k < n; ++k)
+    cell_key_[k] = morton_key(cell_coord(p.x[k], L, n_cells_), cell_coord(p.y[k], L, n_cells_), cell_coord(p.z[k], L, n_cells_));
+  sorted_.resize(n);
+  std::iota(sorted_.begin(), sorted_.end(), 0);
+  std::sort(sorted_.begin(), sorted_.end(), [&](std::int64_t u, std::int64_t v) {
+    return cell_key_[u] != cell_key_[v] ? cell_key_[u] < cell_key_[v] : p.id[u] < p.id[v];
+  });
+  run_key_.clear();
+  run_start_.clear();
+  for (std::size_t k = 0; k < n; ++k)
+    if (k == 0 || cell_key_[sorted_[k]] != cell_key_[sorted_[k - 1]]) {
+      run_key_.push_back(cell_key_[sorted_[k]]);
+      run_start_.push_back(static_cast<std::int64_t>(k));
+    }
+  run_start_.push_back(static_cast<std::int64_t>(n));
+}
+
+std::vector<std::int64_t> NeighbourSearch::morton_order(const Particles& p, double L, double cutoff) {
+  bin(p, L, cutoff);
+  return sorted_;
+}
+
+std::vector<CandidatePair> NeighbourSearch::candidate_pairs(const Particles& p, double L, double cutoff) {
+  bin(p, L, cutoff);
+  const double inv_L = 1.0 / L, cut2 = cutoff * cutoff;
+  const auto n = static_cast<std::int64_t>(p.size());
+  const int nc = n_cells_;
+  std::vector<std::vector<CandidatePair>> per_thread(static_cast<std::size_t>(omp_get_max_threads()));
+#pragma omp parallel
+  {
+    auto& mine = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+#pragma omp for schedule(static)
+    for (std::int64_t i = 0; i < n; ++i) {
+      const std::uint64_t key = cell_key_[i];
+      const int cx = static_cast<int>(morton_component(key, 0)), cy = static_cast<int>(morton_component(key, 1)),
+                cz = static_cast<int>(morton_component(key, 2));
+      for (int dx = -1; dx <= 1; ++dx)
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dz = -1; dz <= 1; ++dz) {
+            const auto wrap = [nc](int c) { return static_cast<std::uint32_t>((c + nc) % nc); };
+            const std::uint64_t nk = morton_key(wrap(cx + dx), wrap(cy + dy), wrap(cz + dz));
+            const auto it = std::lower_bound(run_key_.begin(), run_key_.end(), nk);
+            if (it == run_key_.end() || *it != nk) continue;
+            const auto r = it - run_key_.begin();
+            for (std::int64_t s = run_start_[r]; s < run_start_[r + 1]; ++s) {
+              const std::int64_t j = sorted_[s];
+              if (j <= i) continue;
+              double rx = p.x[i] - p.x[j], ry = p.y[i] - p.y[j], rz = p.z[i] - p.z[j];
+              rx -= L * image_shift(rx, inv_L);
+              ry -= L * image_shift(ry, inv_L);
+              rz -= L * image_shift(rz, inv_L);
+              if (rx * rx + ry * ry + rz * rz < cut2) mine.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
+            }
+          }
+    }
+  }
+  std::vector<CandidatePair> all;
+  for (auto& v : per_thread) all.insert(all.end(), v.begin(), v.end());
+  // Sort: the per-cell visiting order is deterministic already, but sorting makes the list
+  // independent of how the static schedule split the particles.
+  std::sort(all.begin(), all.end(), [](CandidatePair u, CandidatePair v) { return u.a != v.a ? u.a < v.a : u.b < v.b; });
+  return all;
+}
+
+}  // namespace dustdem

@@ -1,0 +1,35 @@
+#pragma once
+// Cell list over Morton-ordered cells with a skin (PHYSICS §6.4, DESIGN "where the time goes").
+// At a rebuild the particles are binned into cells of edge ≥ cutoff, sorted by the cell's
+// Morton key, and every pair closer than the cutoff (minimum image) becomes a candidate.
+// Between rebuilds only candidates are tested for new contacts.
+#include <cstdint>
+#include <vector>
+
+#include "state/particles.hpp"
+
+namespace dustdem {
+
+struct CandidatePair {
+  std::int32_t a, b;  // storage indices
+};
+
+class NeighbourSearch {
+ public:
+  // Morton order of the particles for box edge L and cell edge ≥ cutoff: order[k] = storage
+  // index of the k-th particle in (cell key, id) order. Throws if the box holds < 3 cells.
+  std::vector<std::int64_t> morton_order(const Particles& p, double L, double cutoff);
+  // All pairs with minimum-image distance < cutoff, in a deterministic order (by a, then b).
+  std::vector<CandidatePair> candidate_pairs(const Particles& p, double L, double cutoff);
+  int cells_per_axis() const { return n_cells_; }
+
+ private:
+  void bin(const Particles& p, double L, double cutoff);
+  int n_cells_ = 0;
+  std::vector<std::uint64_t> cell_key_;     // per particle
+  std::vector<std::int64_t> sorted_;        // particles sorted by (key, id)
+  std::vector<std::uint64_t> run_key_;      // distinct occupied keys, ascending
+  std::vector<std::int64_t> run_start_;     // start of each run in sorted_ (+ end sentinel)
+};
+
+}  // namespace dustdem

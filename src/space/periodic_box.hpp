@@ -1,0 +1,24 @@
+#pragma once
+// Cubic periodic box [−L/2, L/2)³ that shrinks as dL/dt = −2 C_v L / t_c (PHYSICS §6.1).
+// Particles are never remapped; only the images move (PHYSICS §6.2).
+#include <cmath>
+
+namespace dustdem {
+
+struct PeriodicBox {
+  double L0 = 0;        // initial edge [m]
+  double cv = 0;        // compression-rate coefficient C_v
+  double tc = 1;        // time unit [s]
+
+  // Exact closed form, evaluated afresh at every step (no accumulation).
+  double length(double t) const { return L0 * std::exp(-2.0 * cv * t / tc); }
+  double rate(double t) const { return -2.0 * cv * length(t) / tc; }  // L̇ < 0
+  // Time at which the edge reaches L.
+  double time_of_length(double L) const { return cv > 0 ? -tc * std::log(L / L0) / (2.0 * cv) : 0.0; }
+};
+
+// Minimum-image shift s = round(r/L) for |r| < 1.5 L (positions are kept in the box);
+// floor(r/L + 0.5) rather than round(): it vectorizes and ties never occur in practice.
+inline double image_shift(double r, double inv_L) { return std::floor(r * inv_L + 0.5); }
+
+}  // namespace dustdem

@@ -1,0 +1,108 @@
+#include "state/contact_map.hpp"
+
+namespace dustdem {
+
+std::size_t ContactMap::bucket(std::uint64_t k) const {
+  k ^= k >> 33;
+  k *= 0xff51afd7ed558ccdull;
+  k ^= k >> 33;
+  return static_cast<std::size_t>(k) & (table_key_.size() - 1);
+}
+
+void ContactMap::rebuild_hash(std::size_t capacity) {
+  std::size_t cap = 64;
+  while (cap < 2 * capacity) cap <<= 1;
+  table_key_.assign(cap, 0);
+  table_slot_.assign(cap, -1);
+  for (std::size_t s = 0; s < key.size(); ++s) hash_insert(key[s], static_cast<std::int64_t>(s));
+}
+
+void ContactMap::hash_insert(std::uint64_t k, std::int64_t slot) {
+  std::size_t h = bucket(k);
+  while (table_slot_[h] >= 0 && table_key_[h] != k) h = (h + 1) & (table_key_.size() - 1);
+  table_key_[h] = k;
+  table_slot_[h] = slot;
+}
+
+// Linear probing with backward-shift deletion (no tombstones).
+void ContactMap::hash_erase(std::uint64_t k) {
+  const std::size_t mask = table_key_.size() - 1;
+  std::size_t h = bucket(k);
+  while (table_slot_[h] >= 0 && table_key_[h] != k) h = (h + 1) & mask;
+  if (table_slot_[h] < 0) return;
+  std::size_t hole = h;
+  for (std::size_t next = (hole + 1) & mask; table_slot_[next] >= 0; next = (next + 1) & mask) {
+    const std::size_t home = bucket(table_key_[next]);
+    // Move `next` into the hole when its home is not cyclically in (hole, next].
+    const bool in_range = hole <= next ? (home > hole && home <= next) : (home > hole || home <= next);
+    if (!in_range) {
+      table_key_[hole] = table_key_[next];
+      table_slot_[hole] = table_slot_[next];
+      hole = next;
+    }
+  }
+  table_slot_[hole] = -1;
+}
+
+std::int64_t ContactMap::find(std::uint64_t k) const {
+  if (table_key_.empty()) return -1;
+  std::size_t h = bucket(k);
+  while (table_slot_[h] >= 0) {
+    if (table_key_[h] == k) return table_slot_[h];
+    h = (h + 1) & (table_key_.size() - 1);
+  }
+  return -1;
+}
+
+std::size_t ContactMap::insert(std::uint64_t k, std::int32_t ia, std::int32_t ib, Vec3 body_a, Vec3 body_b, double twist, Vec3 n_prev) {
+  if (2 * (size() + 1) > table_key_.size()) rebuild_hash(2 * (size() + 1));
+  const std::size_t s = size();
+  a.push_back(ia); b.push_back(ib); key.push_back(k);
+  bax.push_back(body_a.x); bay.push_back(body_a.y); baz.push_back(body_a.z);
+  bbx.push_back(body_b.x); bby.push_back(body_b.y); bbz.push_back(body_b.z);
+  phi.push_back(twist);
+  npx.push_back(n_prev.x); npy.push_back(n_prev.y); npz.push_back(n_prev.z);
+  hash_insert(k, static_cast<std::int64_t>(s));
+  return s;
+}
+
+void ContactMap::erase(std::size_t s) {
+  hash_erase(key[s]);
+  const std::size_t last = size() - 1;
+  if (s != last) {
+    a[s] = a[last]; b[s] = b[last]; key[s] = key[last];
+    bax[s] = bax[last]; bay[s] = bay[last]; baz[s] = baz[last];
+    bbx[s] = bbx[last]; bby[s] = bby[last]; bbz[s] = bbz[last];
+    phi[s] = phi[last];
+    npx[s] = npx[last]; npy[s] = npy[last]; npz[s] = npz[last];
+    hash_insert(key[s], static_cast<std::int64_t>(s));
+  }
+  for (auto* v : {&bax, &bay, &baz, &bbx, &bby, &bbz, &phi, &npx, &npy, &npz}) v->pop_back();
+  a.pop_back(); b.pop_back(); key.pop_back();
+}
+
+void ContactMap::clear() {
+  for (auto* v : {&bax, &bay, &baz, &bbx, &bby, &bbz, &phi, &npx, &npy, &npz}) v->clear();
+  a.clear(); b.clear(); key.clear();
+  table_key_.clear();
+  table_slot_.clear();
+}
+
+void ContactMap::remap_particles(const std::vector<std::int64_t>& new_index) {
+  for (std::size_t s = 0; s < size(); ++s) {
+    a[s] = static_cast<std::int32_t>(new_index[a[s]]);
+    b[s] = static_cast<std::int32_t>(new_index[b[s]]);
+  }
+}
+
+void ContactMap::reorder_slots(const std::vector<std::int64_t>& order) {
+  auto apply = [&](auto& v) {
+    auto old = v;
+    for (std::size_t k = 0; k < order.size(); ++k) v[k] = old[order[k]];
+  };
+  apply(a); apply(b); apply(key);
+  for (auto* v : {&bax, &bay, &baz, &bbx, &bby, &bbz, &phi, &npx, &npy, &npz}) apply(*v);
+  rebuild_hash(size());
+}
+
+}  // namespace dustdem

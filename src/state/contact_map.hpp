@@ -1,0 +1,48 @@
+#pragma once
+// Contacts hot by slot, cold by key (DESIGN example 4). The force loop walks dense SoA slots;
+// the open-addressing hash (key = (min id, max id)) is used only to find or insert a contact.
+// Slot end `a` always holds the particle with the smaller id, so n_c points from b to a.
+#include <cstdint>
+#include <vector>
+
+#include "vec3.hpp"
+
+namespace dustdem {
+
+inline std::uint64_t pair_key(std::int64_t id1, std::int64_t id2) {
+  const auto lo = static_cast<std::uint64_t>(id1 < id2 ? id1 : id2), hi = static_cast<std::uint64_t>(id1 < id2 ? id2 : id1);
+  return lo << 32 | hi;
+}
+
+class ContactMap {
+ public:
+  // Slot arrays (SoA). a, b: storage indices of the two particles.
+  std::vector<std::int32_t> a, b;
+  std::vector<std::uint64_t> key;
+  std::vector<double> bax, bay, baz;  // body-frame pointer of a (PHYSICS §4.1 option a)
+  std::vector<double> bbx, bby, bbz;  // body-frame pointer of b
+  std::vector<double> phi;            // twisting angle [rad]
+  std::vector<double> npx, npy, npz;  // previous normal n_c (PHYSICS §4.3)
+
+  std::size_t size() const { return a.size(); }
+  // -1 when absent.
+  std::int64_t find(std::uint64_t k) const;
+  std::size_t insert(std::uint64_t k, std::int32_t ia, std::int32_t ib, Vec3 body_a, Vec3 body_b, double twist, Vec3 n_prev);
+  // Removes slot s by moving the last slot into it.
+  void erase(std::size_t s);
+  void clear();
+  // After a particle permutation: new storage index of old index p is new_index[p].
+  void remap_particles(const std::vector<std::int64_t>& new_index);
+  // new slot k = old slot order[k]; rebuilds the hash.
+  void reorder_slots(const std::vector<std::int64_t>& order);
+
+ private:
+  void rebuild_hash(std::size_t capacity);
+  void hash_insert(std::uint64_t k, std::int64_t slot);
+  void hash_erase(std::uint64_t k);
+  std::size_t bucket(std::uint64_t k) const;
+  std::vector<std::uint64_t> table_key_;
+  std::vector<std::int64_t> table_slot_;  // -1: empty
+};
+
+}  // namespace dustdem

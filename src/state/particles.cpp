@@ -1,0 +1,29 @@
+#include "state/particles.hpp"
+
+namespace dustdem {
+
+namespace {
+template <class T>
+void apply_order(std::vector<T>& v, const std::vector<std::int64_t>& order, std::vector<T>& scratch) {
+  scratch.resize(v.size());
+  for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
+  v.swap(scratch);
+}
+}  // namespace
+
+void Particles::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &qx, &qy, &qz, &fx, &fy, &fz, &tx, &ty, &tz}) v->assign(n, 0.0);
+  qw.assign(n, 1.0);
+  id.resize(n);
+  for (std::size_t k = 0; k < n; ++k) id[k] = static_cast<std::int64_t>(k);
+}
+
+void Particles::permute(const std::vector<std::int64_t>& order) {
+  std::vector<double> scratch;
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &qw, &qx, &qy, &qz, &fx, &fy, &fz, &tx, &ty, &tz})
+    apply_order(*v, order, scratch);
+  std::vector<std::int64_t> ids;
+  apply_order(id, order, ids);
+}
+
+}  // namespace dustdem

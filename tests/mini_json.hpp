@@ -1,0 +1,117 @@
+#pragma once
+// A small JSON reader for test fixtures (numbers, strings, arrays, objects, true/false/null).
+#include <cctype>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace mini_json {
+
+struct Value {
+  enum class Kind { Null, Bool, Number, String, Array, Object } kind = Kind::Null;
+  double number = 0;
+  bool boolean = false;
+  std::string string;
+  std::vector<Value> array;
+  std::map<std::string, Value> object;
+
+  const Value& operator[](const std::string& k) const {
+    const auto it = object.find(k);
+    if (it == object.end()) throw std::runtime_error("json: missing key " + k);
+    return it->second;
+  }
+  const Value& operator[](std::size_t i) const { return array.at(i); }
+  double num() const { return number; }
+  std::size_t size() const { return kind == Kind::Array ? array.size() : object.size(); }
+};
+
+class Parser {
+ public:
+  explicit Parser(std::string text) : s_(std::move(text)) {}
+  Value parse() {
+    Value v = value();
+    ws();
+    if (i_ != s_.size()) throw std::runtime_error("json: trailing characters");
+    return v;
+  }
+
+ private:
+  void ws() { while (i_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[i_]))) ++i_; }
+  char peek() { ws(); return i_ < s_.size() ? s_[i_] : '\0'; }
+  void expect(char c) {
+    if (peek() != c) throw std::runtime_error(std::string("json: expected ") + c);
+    ++i_;
+  }
+  Value value() {
+    const char c = peek();
+    Value v;
+    if (c == '{') {
+      v.kind = Value::Kind::Object;
+      ++i_;
+      if (peek() == '}') { ++i_; return v; }
+      for (;;) {
+        std::string k = str();
+        expect(':');
+        v.object[k] = value();
+        if (peek() == ',') { ++i_; continue; }
+        expect('}');
+        return v;
+      }
+    }
+    if (c == '[') {
+      v.kind = Value::Kind::Array;
+      ++i_;
+      if (peek() == ']') { ++i_; return v; }
+      for (;;) {
+        v.array.push_back(value());
+        if (peek() == ',') { ++i_; continue; }
+        expect(']');
+        return v;
+      }
+    }
+    if (c == '"') { v.kind = Value::Kind::String; v.string = str(); return v; }
+    if (s_.compare(i_, 4, "true") == 0) { i_ += 4; v.kind = Value::Kind::Bool; v.boolean = true; return v; }
+    if (s_.compare(i_, 5, "false") == 0) { i_ += 5; v.kind = Value::Kind::Bool; return v; }
+    if (s_.compare(i_, 4, "null") == 0) { i_ += 4; return v; }
+    char* end = nullptr;
+    v.number = std::strtod(s_.c_str() + i_, &end);
+    if (end == s_.c_str() + i_) throw std::runtime_error("json: bad value");
+    i_ = static_cast<std::size_t>(end - s_.c_str());
+    v.kind = Value::Kind::Number;
+    return v;
+  }
+  std::string str() {
+    expect('"');
+    std::string out;
+    while (i_ < s_.size() && s_[i_] != '"') {
+      if (s_[i_] == '\\') {
+        ++i_;
+        const char e = s_[i_];
+        if (e == 'u') { out += '?'; i_ += 4; }
+        else out += e == 'n' ? '\n' : e == 't' ? '\t' : e;
+        ++i_;
+      } else {
+        out += s_[i_++];
+      }
+    }
+    ++i_;
+    return out;
+  }
+  std::string s_;
+  std::size_t i_ = 0;
+};
+
+inline Value read_file(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return Parser(ss.str()).parse();
+}
+
+}  // namespace mini_json
