@@ -90,31 +90,38 @@ void Simulation::validate(const std::vector<Vec3>& positions, const std::vector<
     if (!std::isfinite(positions[k].x) || !std::isfinite(positions[k].y) || !std::isfinite(positions[k].z))
       throw std::invalid_argument(fmt::format("position of particle {} is not finite", k));
   if (positions.size() > 1 && bonds.empty()) throw std::invalid_argument("the aggregate has no bonds");
+  // Pair vectors: minimum image when the box is given, open space otherwise (the §6.5 box
+  // does not yet let the aggregate meet its images).
+  const double L_given = cfg_.box_length;
+  const auto separation = [&](std::int64_t i, std::int64_t j) {
+    Vec3 r = positions[i] - positions[j];
+    if (L_given > 0) r = r - L_given * Vec3{std::round(r.x / L_given), std::round(r.y / L_given), std::round(r.z / L_given)};
+    return norm(r);
+  };
+  // Overlap deeper than any contact can hold: d < 2r1 − 2δ0, found with the cell search.
+  const double deep = 2 * m.r1 - 2 * m.delta0;
+  Particles probe;
+  probe.resize(positions.size());
+  double extent = 0;
+  for (const auto& x : positions) extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
+  const bool use_given_box = L_given > 0 && L_given >= 3 * deep && extent < L_given / 2;
+  const double L = use_given_box ? L_given : std::max(4 * extent + 10 * m.r1, 3 * deep);
+  for (std::size_t k = 0; k < positions.size(); ++k) store(probe.x, probe.y, probe.z, k, positions[k]);
+  NeighbourSearch search;
+  for (const auto& pr : search.candidate_pairs(probe, L, std::max(deep, L / (1 << 20) * 1.0001)))
+    if (separation(pr.a, pr.b) < deep)
+      throw std::invalid_argument(fmt::format("particles {} and {} overlap: d = {:.9g} r1 < 2 - 2 delta0/r1 = {:.9g}", pr.a, pr.b,
+                                              separation(pr.a, pr.b) / m.r1, deep / m.r1));
   const auto n = static_cast<std::int64_t>(positions.size());
   for (std::size_t k = 0; k < bonds.size(); ++k) {
     const auto& b = bonds[k];
     if (b.i < 0 || b.j < 0 || b.i >= n || b.j >= n || b.i == b.j)
       throw std::invalid_argument(fmt::format("bond {} = ({}, {}) does not name two particles", k, b.i, b.j));
-    const double d = norm(positions[b.i] - positions[b.j]);
-    if (d > 2 * m.r1 + m.delta_c || d < 2 * m.r1 - 2 * m.delta0)
-      throw std::invalid_argument(fmt::format("bond {} = ({}, {}) is not touching: d = {:.9g} r1 (a contact needs "
-                                              "2 - 2 delta0/r1 <= d/r1 <= 2 + delta_c/r1)", k, b.i, b.j, d / m.r1));
+    const double d = separation(b.i, b.j);
+    if (d > 2 * m.r1 + m.delta_c)
+      throw std::invalid_argument(fmt::format("bond {} = ({}, {}) is not touching: d = {:.9g} r1 > 2 + delta_c/r1 = {:.9g}", k, b.i,
+                                              b.j, d / m.r1, 2 + m.delta_c / m.r1));
   }
-  // Overlap deeper than any contact can hold: d < 2r1 − 2δ0, found with the cell search.
-  Particles probe;
-  probe.resize(positions.size());
-  double extent = 0;
-  for (const auto& x : positions) extent = std::max({extent, std::fabs(x.x), std::fabs(x.y), std::fabs(x.z)});
-  const double big_box = 4 * extent + 10 * m.r1;
-  for (std::size_t k = 0; k < positions.size(); ++k) store(probe.x, probe.y, probe.z, k, positions[k]);
-  NeighbourSearch search;
-  const double deep = 2 * m.r1 - 2 * m.delta0;
-  const double L = std::max(big_box, 3 * deep);
-  const auto pairs = search.candidate_pairs(probe, L, std::max(deep, L / (1 << 20) * 1.0001));
-  for (const auto& pr : pairs)
-    if (norm(positions[pr.a] - positions[pr.b]) < deep)
-      throw std::invalid_argument(fmt::format("particles {} and {} overlap: d = {:.9g} r1 < 2 - 2 delta0/r1 = {:.9g}", pr.a, pr.b,
-                                              norm(positions[pr.a] - positions[pr.b]) / m.r1, deep / m.r1));
 }
 
 double Simulation::filling_factor() const {

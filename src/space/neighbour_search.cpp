@@ -30,9 +30,9 @@ std::uint32_t morton_component(std::uint64_t key, int axis) {
 void NeighbourSearch::bin(const Particles& p, double L, double cutoff) {
   n_cells_ = static_cast<int>(std::floor(L / cutoff));
   if (n_cells_ < 3)
-    throw std::runtime_error(fmt::format("box edge {:.4g} m holds fewer than 3 neighbour cells of {:.4g} m", L, cutoff));
+    throw std::invalid_argument(fmt::format("box edge {:.4g} m holds fewer than 3 neighbour cells of {:.4g} m", L, cutoff));
   if (L / cutoff > (1 << 20))
-    throw std::runtime_error(fmt::format("box edge {:.4g} m is more than 2^20 neighbour cells wide", L));
+    throw std::invalid_argument(fmt::format("box edge {:.4g} m is more than 2^20 neighbour cells wide", L));
   const std::size_t n = p.size();
   cell_key_.resize(n);
   for (std::size_t k = 0; k < n; ++k)

@@ -1,0 +1,201 @@
+// Engine geometry: periodic images, boundary crossing, contact detection, determinism,
+// bad input (PHYSICS §2, §5, §6).
+#include <doctest/doctest.h>
+#include <omp.h>
+
+#include <cmath>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "aggregate/aggregate.hpp"
+#include "engine_fixtures.hpp"
+#include "util/random.hpp"
+
+using namespace dustdem;
+using namespace fixtures;
+
+namespace {
+
+Vec3 min_image(Vec3 r, double L) {
+  return r - L * Vec3{std::round(r.x / L), std::round(r.y / L), std::round(r.z / L)};
+}
+
+// Every pair at d ≤ 2r1 must hold a contact; every contact must have d ≤ 2r1 + δ_c (PHYSICS §2).
+void check_against_oracle(const Simulation& s) {
+  const auto& p = s.particles();
+  const Material& m = s.config().material;
+  const double L = s.box_length();
+  std::set<std::uint64_t> contacts(s.contacts().key.begin(), s.contacts().key.end());
+  std::size_t touching = 0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j) {
+      const double d = norm(min_image(Vec3{p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]}, L));
+      const bool in = contacts.count(pair_key(p.id[i], p.id[j])) > 0;
+      if (d <= 2 * m.r1) { ++touching; CHECK(in); }
+      if (in) CHECK(d <= 2 * m.r1 + m.delta_c * (1 + 1e-9));
+    }
+  CHECK(contacts.size() >= touching);
+}
+
+}  // namespace
+
+TEST_CASE("contact detection equals a brute-force oracle after random moves across boundaries") {
+  const Aggregate agg = generate_aggregate(AggregateType::Bcca, 256, 9, 1e-7);
+  SimulationConfig c;
+  c.cv = 3e-4;  // a small box shrinking fast, so particles cross faces and meet images
+  c.kn = 0.1;
+  c.parallel_min = 0;
+  c.box_length = 0;
+  Simulation s(c, agg.positions, agg.bonds);
+  Rng rng(5);
+  for (std::size_t k = 0; k < s.particles().size(); ++k)
+    set_velocity(s, s.particles().id[k], 0.5 * rng.unit_vector(), (1e7 * rng.uniform()) * rng.unit_vector());
+  s.refresh_forces();
+  const std::size_t initial = s.contacts().size();
+  for (int round = 0; round < 10; ++round) {
+    s.run(500);
+    check_against_oracle(s);
+  }
+  MESSAGE("contacts " << initial << " -> " << s.contacts().size() << ", rebuilds " << s.rebuilds() << ", phi " << s.filling_factor());
+  CHECK(s.rebuilds() > 1);
+}
+
+TEST_CASE("a pair straddling the periodic boundary evolves exactly like the same pair in the interior") {
+  SimulationConfig c = open_space(0.1, 0.01);
+  c.box_length = 20e-7;  // 20 r1
+  const Material& m = c.material;
+  const double d = 2 * m.r1 - 1.2 * m.delta0;
+  const Vec3 axis = normalized(Vec3{1, 0.3, -0.2});
+  const auto run_pair = [&](Vec3 centre) {
+    std::vector<Vec3> x = {centre - (d / 2) * axis, centre + (d / 2) * axis};
+    for (auto& xi : x) xi = min_image(xi, c.box_length);  // wrap into the box
+    Simulation s(c, x, {{0, 1}});
+    set_velocity(s, 0, {0.01, -0.02, 0.005}, {3e7, -1e7, 2e7});
+    set_velocity(s, 1, {-0.01, 0.02, 0.0}, {-2e7, 1e7, 1e7});
+    s.refresh_forces();
+    s.run(3000);
+    return std::pair{min_image(position(s, 1) - position(s, 0), c.box_length), velocity(s, 1) - velocity(s, 0)};
+  };
+  const auto [r_in, v_in] = run_pair({0, 0, 0});
+  const auto [r_edge, v_edge] = run_pair({c.box_length / 2, c.box_length / 2, -c.box_length / 2});
+  CHECK(norm(r_in - r_edge) < 1e-12 * m.r1);
+  CHECK(norm(v_in - v_edge) < 1e-9 * norm(v_in));
+}
+
+TEST_CASE("boundary crossing: converted velocity, contacts and springs untouched") {
+  SimulationConfig c;
+  c.kn = 0;
+  c.cv = 1e-3;
+  c.box_length = 20e-7;
+  const Material& m = c.material;
+  const double d = 2 * m.r1 - m.delta0;  // equilibrium: no force
+  const double x0 = c.box_length / 2 - 1.5 * m.r1;
+  Simulation s(c, {{x0 - d, 0, 0}, {x0, 0, 0}}, {{0, 1}});
+  const double v = 2.0;  // m/s along +x: particle 1 crosses the +x face within a few hundred steps
+  set_velocity(s, 0, {v, 0, 0});
+  set_velocity(s, 1, {v, 0, 0});
+  s.refresh_forces();
+  bool crossed = false;
+  for (int k = 0; k < 5000 && !crossed; ++k) {
+    const Vec3 before = velocity(s, 1);
+    const double phi_before = s.contacts().phi[0];
+    const double bx_before = s.contacts().bbx[0];
+    s.step();
+    if (position(s, 1).x < 0) {  // re-entered at the −x face
+      crossed = true;
+      // v −= L̇ (L̇ < 0): faster by |L̇|, up to the (tiny) force of this step.
+      CHECK(velocity(s, 1).x - before.x == doctest::Approx(-s.box_rate()).epsilon(1e-3));
+      CHECK(s.contacts().size() == 1);
+      CHECK(s.contacts().phi[0] == phi_before);
+      CHECK(s.contacts().bbx[0] == doctest::Approx(bx_before).epsilon(1e-12));
+      CHECK(s.contact_x()[0] == doctest::Approx(1.0).epsilon(1e-3));
+    }
+  }
+  CHECK(crossed);
+}
+
+namespace {
+Simulation compressing_aggregate(int resort_every) {
+  const Aggregate agg = generate_aggregate(AggregateType::Bcca, 1024, 21, 1e-7);
+  SimulationConfig c;
+  c.cv = 2e-4;
+  c.kn = 0.01;
+  c.parallel_min = 0;  // exercise the threaded loops even at this size
+  c.resort_every = resort_every;
+  return Simulation(c, agg.positions, agg.bonds);
+}
+bool bitwise_equal(const Particles& a, const Particles& b) {
+  bool same = a.size() == b.size();
+  for (std::size_t k = 0; same && k < a.size(); ++k)
+    same = a.id[k] == b.id[k] && a.x[k] == b.x[k] && a.y[k] == b.y[k] && a.z[k] == b.z[k] && a.vx[k] == b.vx[k] &&
+           a.wz[k] == b.wz[k] && a.qx[k] == b.qx[k];
+  return same;
+}
+}  // namespace
+
+TEST_CASE("1 thread vs 2 threads: bitwise identical after 1e4 steps of a compressing 2^10 aggregate") {
+  omp_set_num_threads(1);
+  Simulation one = compressing_aggregate(-1);
+  one.run(10000);
+  omp_set_num_threads(2);
+  Simulation two = compressing_aggregate(-1);
+  two.run(10000);
+  MESSAGE("phi " << one.filling_factor() << ", contacts " << one.contacts().size() << ", rebuilds " << one.rebuilds());
+  CHECK(bitwise_equal(one.particles(), two.particles()));
+  CHECK(one.contacts().size() == two.contacts().size());
+  CHECK(one.sums().virial_jkr == two.sums().virial_jkr);
+  CHECK(one.dissipation().total() == two.dissipation().total());
+  CHECK(one.contacts().size() > 1023);  // the compression has made new contacts
+}
+
+TEST_CASE("Morton re-sort every 10 steps vs never: same state to 1e-10 relative") {
+  Simulation often = compressing_aggregate(10);
+  Simulation never = compressing_aggregate(0);
+  often.run(3000);
+  never.run(3000);
+  const Material& m = often.config().material;
+  double worst_x = 0, worst_v = 0, vscale = 0;
+  for (std::int64_t id = 0; id < 1024; ++id) {
+    worst_x = std::fmax(worst_x, norm(position(often, id) - position(never, id)));
+    worst_v = std::fmax(worst_v, norm(velocity(often, id) - velocity(never, id)));
+    vscale = std::fmax(vscale, norm(velocity(never, id)));
+  }
+  CHECK(worst_x < 1e-10 * m.r1);
+  CHECK(worst_v <= 1e-10 * vscale);
+  CHECK(often.contacts().size() == never.contacts().size());
+}
+
+TEST_CASE("bad initial state and configuration are refused before any step") {
+  const Material m = Material::from(Material::preset("ice"));
+  const double r1 = m.r1, d = 2 * r1;
+  SimulationConfig c;
+  c.box_length = 20 * r1;
+  const std::vector<Vec3> pair = {{0, 0, 0}, {d, 0, 0}};
+  CHECK_NOTHROW(Simulation(c, pair, {{0, 1}}));
+  CHECK_THROWS_WITH_AS(Simulation(c, {{0, 0, 0}, {d - 3 * m.delta0, 0, 0}}, {{0, 1}}), doctest::Contains("overlap"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Simulation(c, {{0, 0, 0}, {NAN, 0, 0}}, {{0, 1}}), doctest::Contains("not finite"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Simulation(c, pair, {}), doctest::Contains("no bonds"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Simulation(c, {{0, 0, 0}, {d + 2 * m.delta_c, 0, 0}}, {{0, 1}}), doctest::Contains("not touching"), std::invalid_argument);
+  CHECK_THROWS_WITH_AS(Simulation(c, pair, {{0, 5}}), doctest::Contains("does not name"), std::invalid_argument);
+  SimulationConfig fast = c;
+  fast.dt_tc = 0.8;
+  CHECK_THROWS_WITH_AS(Simulation(fast, pair, {{0, 1}}), doctest::Contains("stability limit"), std::invalid_argument);
+  CHECK(stable_dt_limit_tc(m) == doctest::Approx(0.528).epsilon(0.01));
+  SimulationConfig neg = c;
+  neg.cv = -1e-7;
+  CHECK_THROWS_AS(Simulation(neg, pair, {{0, 1}}), std::invalid_argument);
+  SimulationConfig tiny;  // the PHYSICS §6.5 box of a lone pair holds < 3 neighbour cells
+  CHECK_THROWS_WITH_AS(Simulation(tiny, pair, {{0, 1}}), doctest::Contains("fewer than 3"), std::invalid_argument);
+  SimulationConfig small = c;
+  small.box_length = 1.5 * r1;
+  CHECK_THROWS_WITH_AS(Simulation(small, pair, {{0, 1}}), doctest::Contains("outside the box"), std::invalid_argument);
+}
+
+TEST_CASE("a run that blows up stops naming the step and the particle") {
+  SimulationConfig c = open_space(0.1, 0.0);
+  const double d = 2 * c.material.r1;
+  Simulation s(c, {{0, 0, 0}, {d, 0, 0}}, {{0, 1}});
+  set_velocity(s, 1, {1e5, 0, 0});  // moves 19 r1 per step
+  CHECK_THROWS_WITH_AS(s.step(), doctest::Contains("step 1: particle id 1"), std::runtime_error);
+}
