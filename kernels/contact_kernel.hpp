@@ -4,6 +4,7 @@
 // Pure function of explicit inputs; the engine's loop gathers inputs from the SoA arrays.
 #include "damping.hpp"
 #include "jkr.hpp"
+#include "quaternion.hpp"
 #include "tangential.hpp"
 #include "vec3.hpp"
 
@@ -24,8 +25,7 @@ struct ContactInput {
   Vec3 r;          // x_a − x_b − s L (minimum image) [m]
   Vec3 v;          // v_a − v_b − s L̇ [m/s]
   Vec3 w_a, w_b;   // angular velocities (half step) [rad/s]
-  const Mat3* rot_a;
-  const Mat3* rot_b;
+  Quat q_a, q_b;   // orientations (body -> lab)
 };
 
 struct ContactState {   // updated in place
@@ -43,7 +43,7 @@ struct ContactOutput {
   bool broken = false;  // x < x_break: the contact must be deleted; no force
 };
 
-inline ContactOutput evaluate_contact(const ContactLaw& law, const ContactInput& in, ContactState& st) {
+[[gnu::always_inline]] inline ContactOutput evaluate_contact(const ContactLaw& law, const ContactInput& in, ContactState& st) {
   ContactOutput out;
   const double d = norm(in.r);
   out.d = d;
@@ -58,12 +58,12 @@ inline ContactOutput evaluate_contact(const ContactLaw& law, const ContactInput&
   // PHYSICS §4.3 twisting, with ω^{n+1/2} and the mid-step normal.
   st.phi += tangential::twist_increment(in.w_a, in.w_b, st.n_prev, n_c, law.dt);
   st.n_prev = n_c;
-  Vec3 n_a = apply(*in.rot_a, st.body_a), n_b = apply(*in.rot_b, st.body_b);
-  if (law.inelastic) {
+  Vec3 n_a = rotate_vector(in.q_a, st.body_a), n_b = rotate_vector(in.q_b, st.body_b);
+  if (law.inelastic && tangential::beyond_limits(law.springs, n_c, n_a, n_b, st.phi)) {
     out.lost = tangential::apply_inelastic_limits(law.springs, n_c, n_a, n_b, st.phi);
     if (out.lost.pointers_moved) {  // PHYSICS §4.5 step 4: back to the body frame
-      st.body_a = apply_transpose(*in.rot_a, n_a);
-      st.body_b = apply_transpose(*in.rot_b, n_b);
+      st.body_a = rotate_vector_inverse(in.q_a, n_a);
+      st.body_b = rotate_vector_inverse(in.q_b, n_b);
     }
   }
   const auto ft = tangential::spring_forces(law.springs, n_c, d, n_a, n_b, st.phi);

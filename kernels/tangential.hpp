@@ -34,15 +34,23 @@ struct Dissipation {
   bool pointers_moved = false;            // a sliding or rolling correction was applied
 };
 
+// True when any spring is past its PHYSICS §4.5 limit (cheap, squared compares: the common
+// path of a slow compression never pays for the correction).
+[[gnu::always_inline]] inline bool beyond_limits(const Params& p, Vec3 n_c, Vec3 n_i, Vec3 n_j, double phi) {
+  const Vec3 zeta = sliding_displacement(p, n_i, n_j, n_c), xi = rolling_displacement(p, n_i, n_j);
+  return dot(zeta, zeta) > p.zeta_crit * p.zeta_crit || dot(xi, xi) > p.xi_crit * p.xi_crit || std::fabs(phi) > p.phi_crit;
+}
+
 // PHYSICS §4.5: move the pointers so the sliding and then the rolling displacement sit at
 // their critical values, and clamp |φ| ≤ φ_crit symmetrically (the [DS] one-sided clamp is a
 // bug). The energy each spring loses is returned as dissipated (exact U before − U after).
-inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, Vec3& n_j, double& phi) {
+[[gnu::noinline]] inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, Vec3& n_j, double& phi) {
   Dissipation lost;
   {  // 1. sliding: n_i and n_j move in opposite directions, ξ unchanged to first order.
     const Vec3 zeta = sliding_displacement(p, n_i, n_j, n_c);
-    const double zn = norm(zeta);
-    if (zn > p.zeta_crit) {
+    const double zn2 = dot(zeta, zeta);
+    if (zn2 > p.zeta_crit * p.zeta_crit) {  // squared compare: no root on the common path
+      const double zn = std::sqrt(zn2);
       const Vec3 c = (1.0 - p.zeta_crit / zn) * zeta;
       const double cn = norm(c);
       if (cn > 0.0) {
@@ -59,8 +67,9 @@ inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, 
   }
   {  // 2. rolling: both pointers move the same way, ζ unchanged to first order.
     const Vec3 xi = rolling_displacement(p, n_i, n_j);
-    const double xn = norm(xi);
-    if (xn > p.xi_crit) {
+    const double xn2 = dot(xi, xi);
+    if (xn2 > p.xi_crit * p.xi_crit) {
+      const double xn = std::sqrt(xn2);
       const Vec3 c = (1.0 - p.xi_crit / xn) * xi;
       const double cn = norm(c);
       if (cn > 0.0) {
@@ -91,7 +100,7 @@ struct ForceTorque {
 };
 
 // PHYSICS §4.4: exact gradients of U_r, U_s, U_t. d is the centre distance |r_ij|.
-inline ForceTorque spring_forces(const Params& p, Vec3 n_c, double d, Vec3 n_i, Vec3 n_j, double phi) {
+[[gnu::always_inline]] inline ForceTorque spring_forces(const Params& p, Vec3 n_c, double d, Vec3 n_i, Vec3 n_j, double phi) {
   const Vec3 dn = n_i - n_j;
   const Vec3 zeta = p.r1 * (dn - dot(dn, n_c) * n_c);
   const Vec3 xi = p.R * (n_i + n_j);
@@ -105,7 +114,7 @@ inline ForceTorque spring_forces(const Params& p, Vec3 n_c, double d, Vec3 n_i, 
 }
 
 // PHYSICS §4.3 twisting update: φ += Δt (ω_i − ω_j)·n̂_mid, n̂_mid = normalize(n_prev + n_c).
-inline double twist_increment(Vec3 omega_i, Vec3 omega_j, Vec3 n_prev, Vec3 n_c, double dt) {
+[[gnu::always_inline]] inline double twist_increment(Vec3 omega_i, Vec3 omega_j, Vec3 n_prev, Vec3 n_c, double dt) {
   return dt * dot(omega_i - omega_j, normalized(n_prev + n_c));
 }
 

@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   dustdem::app::add_check_kernels_command(app);
   dustdem::app::add_aggregate_command(app);
   dustdem::app::add_export_command(app);
+  dustdem::app::add_bench_command(app);
 
   try {
     app.parse(argc, argv);

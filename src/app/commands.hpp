@@ -9,5 +9,6 @@ void add_material_command(CLI::App& app);
 void add_check_kernels_command(CLI::App& app);
 void add_aggregate_command(CLI::App& app);
 void add_export_command(CLI::App& app);
+void add_bench_command(CLI::App& app);
 
 }  // namespace dustdem::app

@@ -186,41 +186,62 @@ void Simulation::kick() {
 
 void Simulation::drift_and_wrap() {
   const auto n = static_cast<std::int64_t>(p_.size());
-  const double dt = dt_, limit2 = mat_.r1 * mat_.r1 / (dt * dt);
-  double v2max = 0;
-  int bad = 0;
-#pragma omp parallel for schedule(static) reduction(max : v2max) reduction(| : bad) if (n > cfg_.parallel_min)
+  const double dt = dt_;
+  // PHYSICS §6.1: the closed form at t^{n+1}. §6.3: a particle leaving through a face
+  // re-enters as its image, velocity converted. It moves < r1 per step (checked below), so
+  // one shift per axis suffices; written branch-free so the loop vectorizes.
+  const double L_new = box_.length(t_ + dt), half = 0.5 * L_new, Ldot = box_.rate(t_ + dt);
+  const auto wrap = [L_new, half, Ldot](double& x, double& v) {
+    const double shift = (x < -half ? 1.0 : 0.0) - (x >= half ? 1.0 : 0.0);
+    x += shift * L_new;
+    v += shift * Ldot;
+  };
+  double v2max = 0, w2max = 0, finite_probe = 0;
+#pragma omp parallel for simd schedule(static) reduction(max : v2max, w2max) reduction(+ : finite_probe) if (n > cfg_.parallel_min)
   for (std::int64_t k = 0; k < n; ++k) {
     const double v2 = p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
-    bad |= !(v2 <= limit2) || !std::isfinite(p_.wx[k] + p_.wy[k] + p_.wz[k]);
-    v2max = std::max(v2max, v2);
+    const double w2 = p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k];
+    v2max = v2 > v2max ? v2 : v2max;
+    w2max = w2 > w2max ? w2 : w2max;
+    finite_probe += v2 + w2;  // NaN or inf anywhere survives the sum
     p_.x[k] += dt * p_.vx[k]; p_.y[k] += dt * p_.vy[k]; p_.z[k] += dt * p_.vz[k];
-    const Quat q = rotate_by({p_.qw[k], p_.qx[k], p_.qy[k], p_.qz[k]}, {p_.wx[k], p_.wy[k], p_.wz[k]}, dt);
-    p_.qw[k] = q.w; p_.qx[k] = q.x; p_.qy[k] = q.y; p_.qz[k] = q.z;
-  }
-  if (bad) {
-    for (std::int64_t k = 0; k < n; ++k) {
-      const double v2 = p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
-      if (!(v2 <= limit2) || !std::isfinite(p_.wx[k] + p_.wy[k] + p_.wz[k]))
-        throw std::runtime_error(fmt::format("blow-up at step {}: particle id {} has |v| dt = {:.3g} r1 (limit 1 r1) "
-                                             "or a non-finite state", step_ + 1, p_.id[k], std::sqrt(v2) * dt / mat_.r1));
-    }
-  }
-  drift_bound_ += std::sqrt(v2max) * dt;
-  t_ += dt;
-  L_ = box_.length(t_);  // PHYSICS §6.1 closed form
-  const double L = L_, half = 0.5 * L_, Ldot = box_.rate(t_);
-  // PHYSICS §6.3: a particle leaving through a face re-enters as its image, velocity converted.
-  const auto wrap = [&](double& x, double& v) {
-    while (x >= half) { x -= L; v -= Ldot; }
-    while (x < -half) { x += L; v += Ldot; }
-  };
-#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
-  for (std::int64_t k = 0; k < n; ++k) {
     wrap(p_.x[k], p_.vx[k]);
     wrap(p_.y[k], p_.vy[k]);
     wrap(p_.z[k], p_.vz[k]);
   }
+  if (!(v2max * dt * dt <= mat_.r1 * mat_.r1) || !std::isfinite(finite_probe)) {
+    for (std::int64_t k = 0; k < n; ++k) {
+      const double v2 = p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
+      if (!(v2 * dt * dt <= mat_.r1 * mat_.r1) || !std::isfinite(v2 + p_.wx[k] + p_.wy[k] + p_.wz[k]))
+        throw std::runtime_error(fmt::format("blow-up at step {}: particle id {} has |v| dt = {:.3g} r1 (limit 1 r1) "
+                                             "or a non-finite state", step_ + 1, p_.id[k], std::sqrt(v2) * dt / mat_.r1));
+    }
+  }
+  // PHYSICS §4.2 orientations.
+  if (is_small_rotation(w2max, dt)) {
+    // Local restrict pointers: without them GCC assumes the arrays alias and will not vectorize.
+    double* __restrict qw = p_.qw.data();
+    double* __restrict qx = p_.qx.data();
+    double* __restrict qy = p_.qy.data();
+    double* __restrict qz = p_.qz.data();
+    const double* __restrict wx = p_.wx.data();
+    const double* __restrict wy = p_.wy.data();
+    const double* __restrict wz = p_.wz.data();
+#pragma omp parallel for simd schedule(static) if (n > cfg_.parallel_min)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const Quat q = rotate_small({qw[k], qx[k], qy[k], qz[k]}, {wx[k], wy[k], wz[k]}, dt);
+      qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
+    }
+  } else {
+#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const Quat q = rotate_by({p_.qw[k], p_.qx[k], p_.qy[k], p_.qz[k]}, {p_.wx[k], p_.wy[k], p_.wz[k]}, dt);
+      p_.qw[k] = q.w; p_.qx[k] = q.x; p_.qy[k] = q.y; p_.qz[k] = q.z;
+    }
+  }
+  drift_bound_ += std::sqrt(v2max) * dt;
+  t_ += dt;
+  L_ = L_new;
 }
 
 void Simulation::detect_new_contacts() {
@@ -260,20 +281,12 @@ void Simulation::detect_new_contacts() {
   }
 }
 
-void Simulation::compute_rotations() {
-  const auto n = static_cast<std::int64_t>(p_.size());
-  rot_.resize(p_.size());
-#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
-  for (std::int64_t k = 0; k < n; ++k) rot_[k] = rotation_matrix({p_.qw[k], p_.qx[k], p_.qy[k], p_.qz[k]});
-}
-
 void Simulation::compute_forces(bool advance_state) {
   // The initial evaluation (t = 0, or after a test sets velocities) must not advance φ.
   ContactLaw law = law_;
   if (!advance_state) law.dt = 0;
   {
     auto timer = timers_.time(Phase::Forces);
-    compute_rotations();
     const std::size_t nc = c_.size();
     for (auto* v : {&out_fx_, &out_fy_, &out_fz_, &out_tax_, &out_tay_, &out_taz_, &out_tbx_, &out_tby_, &out_tbz_, &out_d_,
                     &out_x_, &out_fn_, &out_fd_})
@@ -300,8 +313,8 @@ void Simulation::compute_forces(bool advance_state) {
                         Vec3{p_.vx[a] - p_.vx[b], p_.vy[a] - p_.vy[b], p_.vz[a] - p_.vz[b]} - Ldot * shift,  // PHYSICS §6.4
                         {p_.wx[a], p_.wy[a], p_.wz[a]},
                         {p_.wx[b], p_.wy[b], p_.wz[b]},
-                        &rot_[a],
-                        &rot_[b]};
+                        {p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]},
+                        {p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]}};
         ContactState st{load(c_.bax, c_.bay, c_.baz, k), load(c_.bbx, c_.bby, c_.bbz, k), c_.phi[k], load(c_.npx, c_.npy, c_.npz, k)};
         const ContactOutput o = evaluate_contact(law, in, st);
         out_d_[k] = o.d;
@@ -315,8 +328,10 @@ void Simulation::compute_forces(bool advance_state) {
           store(out_tbx_, out_tby_, out_tbz_, k, {});
           continue;
         }
-        store(c_.bax, c_.bay, c_.baz, k, st.body_a);
-        store(c_.bbx, c_.bby, c_.bbz, k, st.body_b);
+        if (o.lost.pointers_moved) {  // rare: write the corrected pointers back
+          store(c_.bax, c_.bay, c_.baz, k, st.body_a);
+          store(c_.bbx, c_.bby, c_.bbz, k, st.body_b);
+        }
         c_.phi[k] = st.phi;
         store(c_.npx, c_.npy, c_.npz, k, st.n_prev);
         out_fn_[k] = o.F_jkr;
@@ -378,7 +393,8 @@ void Simulation::remove_broken_contacts() {
     if (!out_broken_[k]) continue;
     const std::int32_t a = c_.a[k], b = c_.b[k];
     // PHYSICS §2: U_N(x_break) and the spring energies are dissipated with the contact.
-    const Vec3 n_a = apply(rot_[a], load(c_.bax, c_.bay, c_.baz, k)), n_b = apply(rot_[b], load(c_.bbx, c_.bby, c_.bbz, k));
+    const Vec3 n_a = rotate_vector({p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]}, load(c_.bax, c_.bay, c_.baz, k));
+    const Vec3 n_b = rotate_vector({p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]}, load(c_.bbx, c_.bby, c_.bbz, k));
     const double inv_L = 1.0 / L_;
     Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
     r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};

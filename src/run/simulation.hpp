@@ -106,7 +106,6 @@ class Simulation {
   void remove_broken_contacts();
   void build_gather_index();
   void create_contact(std::int32_t ia, std::int32_t ib);
-  void compute_rotations();
 
   SimulationConfig cfg_;
   Material mat_;
@@ -124,7 +123,6 @@ class Simulation {
   double t_ = 0, L_ = 0, dt_ = 0;
   std::int64_t step_ = 0, rebuilds_ = 0;
 
-  std::vector<Mat3> rot_;
   // Per-slot outputs of the force kernel.
   std::vector<double> out_fx_, out_fy_, out_fz_, out_tax_, out_tay_, out_taz_, out_tbx_, out_tby_, out_tbz_;
   std::vector<double> out_d_, out_x_, out_fn_, out_fd_;

@@ -1,0 +1,79 @@
+// dustdem bench: engine throughput on an aggregate at the start of compression
+// (every interaction on, ice, Δt = 0.1 t_c). Measures; asserts nothing.
+#include <omp.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include "app/commands.hpp"
+#include "io/aggregate_file.hpp"
+#include "run/simulation.hpp"
+
+namespace dustdem::app {
+
+namespace {
+struct BenchOptions {
+  std::string input;
+  std::int64_t steps = 2000;
+  int threads = 0;
+  bool json = false;
+  double cv = 1e-7;
+};
+}  // namespace
+
+void add_bench_command(CLI::App& app) {
+  auto o = std::make_shared<BenchOptions>();
+  auto* cmd = app.add_subcommand("bench", "measure engine throughput (particle-steps/s) on an aggregate");
+  cmd->add_option("input", o->input, "aggregate file (.h5)")->required();
+  cmd->add_option("--steps", o->steps, "timed steps (after 200 warm-up steps)")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", o->threads, "OpenMP threads (0: OpenMP default)")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--cv", o->cv, "compression rate C_v")->check(CLI::PositiveNumber);
+  cmd->add_flag("--json", o->json, "print one JSON object");
+  cmd->callback([o] {
+    if (o->threads > 0) omp_set_num_threads(o->threads);
+    const AggregateFile file = read_aggregate_file(o->input);
+    SimulationConfig cfg;
+    cfg.material = Material::from(Material::preset("ice"));
+    cfg.cv = o->cv;
+    cfg.kn = 0.01;
+    cfg.dt_tc = 0.1;
+    Simulation sim(cfg, file.aggregate.positions, file.aggregate.bonds);
+    sim.run(200);
+    sim.timers().reset();
+    std::int64_t contact_steps = 0;
+    const auto t0 = std::chrono::steady_clock::now();
+    for (std::int64_t k = 0; k < o->steps; ++k) {
+      sim.step();
+      contact_steps += static_cast<std::int64_t>(sim.contacts().size());
+    }
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const auto n = static_cast<double>(sim.particles().size());
+    const double ps = n * static_cast<double>(o->steps) / s, cs = static_cast<double>(contact_steps) / s;
+    const double mean_Z = 2.0 * static_cast<double>(sim.contacts().size()) / n;
+    const int threads = omp_get_max_threads();
+    if (o->json) {
+      std::string phases;
+      for (int p = 0; p < static_cast<int>(Phase::Count); ++p)
+        phases += fmt::format("{}\"{}\": {:.6g}", p ? ", " : "", kPhaseNames[p], sim.timers().seconds(static_cast<Phase>(p)));
+      std::puts(fmt::format("{{\"n\": {}, \"steps\": {}, \"threads\": {}, \"seconds\": {:.6g}, \"particle_steps_per_s\": {:.6g}, "
+                            "\"contact_steps_per_s\": {:.6g}, \"mean_Z\": {:.6g}, \"phi\": {:.6g}, \"rebuilds\": {}, "
+                            "\"phase_seconds\": {{{}}}}}",
+                            sim.particles().size(), o->steps, threads, s, ps, cs, mean_Z, sim.filling_factor(), sim.rebuilds(), phases)
+                    .c_str());
+      return;
+    }
+    std::puts(fmt::format("N = {}, {} steps on {} thread(s): {:.3f} s", sim.particles().size(), o->steps, threads, s).c_str());
+    std::puts(fmt::format("  particle-steps/s {:.4g}   contact-steps/s {:.4g}   <Z> {:.4f}   rebuilds {}", ps, cs, mean_Z, sim.rebuilds()).c_str());
+    for (int p = 0; p < static_cast<int>(Phase::Count); ++p) {
+      const double ph = sim.timers().seconds(static_cast<Phase>(p));
+      std::puts(fmt::format("  {:<20} {:8.3f} s  {:5.1f} %  {:7.2f} ns/particle-step", kPhaseNames[p], ph, 100 * ph / s,
+                            1e9 * ph / (n * static_cast<double>(o->steps))).c_str());
+    }
+  });
+}
+
+}  // namespace dustdem::app
