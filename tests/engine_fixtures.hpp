@@ -3,7 +3,7 @@
 #include <string>
 #include <vector>
 
-#include "mini_json.hpp"
+#include "util/json_reader.hpp"
 #include "run/simulation.hpp"
 
 namespace fixtures {

@@ -23,6 +23,8 @@ int main(int argc, char** argv) {
   dustdem::app::add_aggregate_command(app);
   dustdem::app::add_export_command(app);
   dustdem::app::add_bench_command(app);
+  dustdem::app::add_compress_command(app);
+  dustdem::app::add_resume_command(app);
 
   try {
     app.parse(argc, argv);

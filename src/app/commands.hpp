@@ -10,5 +10,7 @@ void add_check_kernels_command(CLI::App& app);
 void add_aggregate_command(CLI::App& app);
 void add_export_command(CLI::App& app);
 void add_bench_command(CLI::App& app);
+void add_compress_command(CLI::App& app);
+void add_resume_command(CLI::App& app);
 
 }  // namespace dustdem::app

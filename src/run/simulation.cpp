@@ -37,18 +37,7 @@ double stable_dt_limit_tc(const Material& m) {
 Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& positions, const std::vector<Bond>& bonds)
     : cfg_(config), mat_(config.material) {
   validate(positions, bonds);
-  dt_ = cfg_.dt_tc * mat_.tc;
-  law_.two_r1 = 2 * mat_.r1;
-  law_.inv_delta0 = 1.0 / mat_.delta0;
-  law_.Fc = mat_.Fc;
-  law_.Fc_delta0 = mat_.Fc * mat_.delta0;
-  law_.damping = cfg_.kn * mat_.m / mat_.tc;  // PHYSICS §3
-  law_.dt = dt_;
-  law_.springs = mat_.tangential_params();
-  if (!cfg_.springs) law_.springs.k_r = law_.springs.k_s = law_.springs.k_t = 0;
-  law_.inelastic = cfg_.inelastic;
-  law_.table = &table_;
-
+  set_up_law();
   // PHYSICS §6.5: the box is centred on the aggregate's bounding box.
   Vec3 lo = positions[0], hi = positions[0];
   for (const auto& x : positions) {
@@ -66,11 +55,74 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
                                               k, x.x, x.y, x.z, L_));
     store(p_.x, p_.y, p_.z, k, x);
   }
-  skin_ = cfg_.skin_r1 * mat_.r1;
-  cutoff_ = 2 * mat_.r1 + skin_;
   for (const auto& b : bonds) create_contact(static_cast<std::int32_t>(b.i), static_cast<std::int32_t>(b.j));
   rebuild(cfg_.resort_every != 0);
   compute_forces(false);
+}
+
+void Simulation::set_up_law() {
+  dt_ = cfg_.dt_tc * mat_.tc;
+  law_.two_r1 = 2 * mat_.r1;
+  law_.inv_delta0 = 1.0 / mat_.delta0;
+  law_.Fc = mat_.Fc;
+  law_.Fc_delta0 = mat_.Fc * mat_.delta0;
+  law_.damping = cfg_.kn * mat_.m / mat_.tc;  // PHYSICS §3
+  law_.dt = dt_;
+  law_.springs = mat_.tangential_params();
+  if (!cfg_.springs) law_.springs.k_r = law_.springs.k_s = law_.springs.k_t = 0;
+  law_.inelastic = cfg_.inelastic;
+  law_.table = table_.get();
+  skin_ = cfg_.skin_r1 * mat_.r1;
+  cutoff_ = 2 * mat_.r1 + skin_;
+}
+
+std::vector<std::vector<double>*> Simulation::slot_outputs() {
+  return {&out_fx_, &out_fy_, &out_fz_, &out_tax_, &out_tay_, &out_taz_, &out_tbx_, &out_tby_, &out_tbz_,
+          &out_d_, &out_x_, &out_fn_, &out_fd_};
+}
+
+Simulation::Simulation(const SimulationConfig& config, EngineState st) : cfg_(config), mat_(config.material) {
+  set_up_law();
+  const std::size_t n = st.particles.size(), nc = st.contacts.size();
+  for (int k = 0; k < EngineState::kSlotOutputs; ++k)
+    if (st.slot_outputs[k].size() != nc)
+      throw std::invalid_argument(fmt::format("state: slot output '{}' has {} entries for {} contacts",
+                                              EngineState::kSlotOutputNames[k], st.slot_outputs[k].size(), nc));
+  for (std::size_t s = 0; s < nc; ++s)
+    if (st.contacts.a[s] < 0 || st.contacts.b[s] < 0 || static_cast<std::size_t>(st.contacts.a[s]) >= n ||
+        static_cast<std::size_t>(st.contacts.b[s]) >= n)
+      throw std::invalid_argument(fmt::format("state: contact slot {} names particle {} / {} of {}", s, st.contacts.a[s], st.contacts.b[s], n));
+  for (const auto& c : st.candidates)
+    if (c.a < 0 || c.b < 0 || static_cast<std::size_t>(c.a) >= n || static_cast<std::size_t>(c.b) >= n)
+      throw std::invalid_argument("state: a candidate pair names a particle that does not exist");
+  box_ = {st.L0, cfg_.cv, mat_.tc};
+  t_ = st.t; L_ = st.L; L_build_ = st.L_build; drift_bound_ = st.drift_bound; kinetic_ = st.kinetic;
+  step_ = st.step; rebuilds_ = st.rebuilds;
+  p_ = std::move(st.particles);
+  c_ = std::move(st.contacts);
+  c_.rehash();
+  auto outs = slot_outputs();
+  for (int k = 0; k < EngineState::kSlotOutputs; ++k) *outs[k] = std::move(st.slot_outputs[k]);
+  out_broken_.assign(nc, 0);
+  candidates_ = std::move(st.candidates);
+  sums_ = st.sums;
+  lost_ = st.lost;
+  gather_stale_ = true;
+}
+
+EngineState Simulation::export_state() const {
+  EngineState st;
+  st.L0 = box_.L0; st.t = t_; st.L = L_; st.L_build = L_build_; st.drift_bound = drift_bound_; st.kinetic = kinetic_;
+  st.step = step_; st.rebuilds = rebuilds_;
+  st.particles = p_;
+  st.contacts = c_;
+  const std::vector<double>* outs[] = {&out_fx_, &out_fy_, &out_fz_, &out_tax_, &out_tay_, &out_taz_, &out_tbx_,
+                                       &out_tby_, &out_tbz_, &out_d_, &out_x_, &out_fn_, &out_fd_};
+  for (int k = 0; k < EngineState::kSlotOutputs; ++k) st.slot_outputs[k] = *outs[k];
+  st.candidates = candidates_;
+  st.sums = sums_;
+  st.lost = lost_;
+  return st;
 }
 
 void Simulation::validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const {
@@ -273,7 +325,7 @@ void Simulation::detect_new_contacts() {
     Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
     r = r - L_ * Vec3{image_shift(r.x, inv_L2), image_shift(r.y, inv_L2), image_shift(r.z, inv_L2)};
     const double x = (2 * mat_.r1 - norm(r)) / mat_.delta0;
-    lost_.snap_in -= jkr::potential_of_y(table_.y(x)) * mat_.Fc * mat_.delta0;
+    lost_.snap_in -= jkr::potential_of_y(table_->y(x)) * mat_.Fc * mat_.delta0;
   }
   for (auto it = formed.rbegin(); it != formed.rend(); ++it) {
     candidates_[*it] = candidates_.back();
@@ -480,7 +532,7 @@ Energies Simulation::energies() const {
     r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
     const double d = norm(r);
     const Vec3 n_c = (1.0 / d) * r;
-    e.normal += jkr::potential_of_y(table_.y((2 * mat_.r1 - d) / mat_.delta0)) * mat_.Fc * mat_.delta0;
+    e.normal += jkr::potential_of_y(table_->y((2 * mat_.r1 - d) / mat_.delta0)) * mat_.Fc * mat_.delta0;
     const Mat3 ra = rotation_matrix({p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]});
     const Mat3 rb = rotation_matrix({p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]});
     const Vec3 n_a = apply(ra, load(c_.bax, c_.bay, c_.baz, k)), n_b = apply(rb, load(c_.bbx, c_.bby, c_.bbz, k));
@@ -489,6 +541,22 @@ Energies Simulation::energies() const {
     e.twist += tangential::twisting_energy(sp, c_.phi[k]);
   }
   return e;
+}
+
+std::vector<ContactRecord> Simulation::contact_records() const {
+  std::vector<ContactRecord> out(c_.size());
+  const auto sp = law_.springs;
+  const double inv_L = 1.0 / L_;
+  for (std::size_t k = 0; k < c_.size(); ++k) {
+    const std::int32_t a = c_.a[k], b = c_.b[k];
+    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
+    r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
+    const Vec3 n_a = rotate_vector({p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]}, load(c_.bax, c_.bay, c_.baz, k));
+    const Vec3 n_b = rotate_vector({p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]}, load(c_.bbx, c_.bby, c_.bbz, k));
+    out[k] = {p_.id[a], p_.id[b], out_x_[k], out_fn_[k], out_fd_[k], out_d_[k], c_.phi[k],
+              tangential::rolling_displacement(sp, n_a, n_b), tangential::sliding_displacement(sp, n_a, n_b, normalized(r))};
+  }
+  return out;
 }
 
 Vec3 Simulation::linear_momentum() const {

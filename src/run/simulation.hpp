@@ -2,6 +2,7 @@
 // The DEM engine: state, contact model and the step loop of PHYSICS §5 in a periodic box that
 // shrinks as PHYSICS §6 says. Knows nothing about files or text; observers read its state.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -54,11 +55,37 @@ struct Energies {
   double total() const { return kinetic + rotational + normal + roll + slide + twist; }
 };
 
+// Everything needed to continue a run bit for bit (the checkpoint's content), in storage order.
+struct EngineState {
+  static constexpr int kSlotOutputs = 13;
+  static constexpr const char* kSlotOutputNames[kSlotOutputs] = {"fx", "fy", "fz", "tax", "tay", "taz", "tbx",
+                                                                 "tby", "tbz", "d", "x", "F_jkr", "F_damp"};
+  double L0 = 0, t = 0, L = 0, L_build = 0, drift_bound = 0, kinetic = 0;
+  std::int64_t step = 0, rebuilds = 0;
+  Particles particles;
+  ContactMap contacts;
+  std::vector<double> slot_outputs[kSlotOutputs];
+  std::vector<CandidatePair> candidates;
+  StepSums sums;
+  Dissipation lost;
+};
+
+// One contact as the outputs see it (PHYSICS §8): ids, state and forces of the last evaluation.
+struct ContactRecord {
+  std::int64_t id_a, id_b;
+  double x, F_jkr, F_damp, d, phi;
+  Vec3 xi, zeta;  // rolling and sliding displacements [m]
+};
+
 class Simulation {
  public:
   // Validates the configuration and the initial state (throws std::invalid_argument with a
   // clear message), creates the contacts from the bonds, computes the first forces.
   Simulation(const SimulationConfig& config, const std::vector<Vec3>& positions, const std::vector<Bond>& bonds);
+
+  // Continues from a saved state (validated for consistency; throws std::invalid_argument).
+  Simulation(const SimulationConfig& config, EngineState state);
+  EngineState export_state() const;
 
   void step();
   void run(std::int64_t steps);
@@ -86,6 +113,7 @@ class Simulation {
   const Dissipation& dissipation() const { return lost_; }
   double kinetic_energy() const { return kinetic_; }  // translational, at integer steps
   Energies energies() const;
+  std::vector<ContactRecord> contact_records() const;
   Vec3 linear_momentum() const;
   Vec3 angular_momentum() const;  // Σ (m x × v + I ω), open space only
 
@@ -97,6 +125,8 @@ class Simulation {
 
  private:
   void validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const;
+  void set_up_law();
+  std::vector<std::vector<double>*> slot_outputs();
   void kick();
   void drift_and_wrap();
   void maybe_rebuild(bool force_resort);
@@ -109,7 +139,8 @@ class Simulation {
 
   SimulationConfig cfg_;
   Material mat_;
-  jkr::YTable table_;
+  // On the heap so the law's pointer to it survives moving the Simulation.
+  std::shared_ptr<const jkr::YTable> table_ = std::make_shared<const jkr::YTable>();
   ContactLaw law_;
   PeriodicBox box_;
   Particles p_;

@@ -31,6 +31,8 @@ class ContactMap {
   // Removes slot s by moving the last slot into it.
   void erase(std::size_t s);
   void clear();
+  // Rebuild the key index after the slot arrays were filled directly (checkpoint load).
+  void rehash() { rebuild_hash(size()); }
   // After a particle permutation: new storage index of old index p is new_index[p].
   void remap_particles(const std::vector<std::int64_t>& new_index);
   // new slot k = old slot order[k]; rebuilds the hash.

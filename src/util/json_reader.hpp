@@ -1,5 +1,6 @@
 #pragma once
-// A small JSON reader for test fixtures (numbers, strings, arrays, objects, true/false/null).
+// A small JSON reader (numbers, strings, arrays, objects, true/false/null): config.json and
+// checkpoint configurations, and test fixtures.
 #include <cctype>
 #include <cstdlib>
 #include <fstream>

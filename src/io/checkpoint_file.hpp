@@ -1,0 +1,31 @@
+#pragma once
+// Checkpoints (HDF5), schema "dustdem-checkpoint" version 1: the whole EngineState in storage
+// order (particles with their ids, contact slots with every spring state and the pair ids,
+// per-slot force outputs, Verlet candidates, box time and step), the block averager's
+// partial sums, the output schedule, the resolved configuration (JSON) and an FNV-1a
+// checksum over every dataset and the configuration.
+#include <cstdint>
+#include <string>
+
+#include "run/block_averager.hpp"
+#include "run/simulation.hpp"
+
+namespace dustdem {
+
+inline constexpr std::int64_t kCheckpointSchemaVersion = 1;
+
+struct CheckpointData {
+  EngineState engine;
+  BlockSums block;
+  std::int64_t next_snapshot = 0;     // index into the snapshot φ list
+  std::int64_t timeseries_bytes = 0;  // length of timeseries.csv when the checkpoint was taken
+  std::string config_json;
+  std::string program_version;
+};
+
+// Written atomically (temporary name, fsync, rename).
+void write_checkpoint(const std::string& path, const CheckpointData& data);
+// Throws std::runtime_error naming the file for a foreign, truncated, corrupt or other-schema file.
+CheckpointData read_checkpoint(const std::string& path);
+
+}  // namespace dustdem

@@ -1,0 +1,117 @@
+#include "io/snapshot_file.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "io/atomic_write.hpp"
+#include "io/h5.hpp"
+
+namespace dustdem {
+
+void write_snapshot(const std::string& path, const Simulation& sim, const std::string& program_version) {
+  const Particles& p = sim.particles();
+  const Material& m = sim.config().material;
+  const std::size_t n = p.size();
+  std::vector<double> pos(3 * n), vel(3 * n), ang(3 * n), radius(n, m.r1);
+  for (std::size_t k = 0; k < n; ++k) {
+    pos[3 * k] = p.x[k]; pos[3 * k + 1] = p.y[k]; pos[3 * k + 2] = p.z[k];
+    vel[3 * k] = p.vx[k]; vel[3 * k + 1] = p.vy[k]; vel[3 * k + 2] = p.vz[k];
+    ang[3 * k] = p.wx[k]; ang[3 * k + 1] = p.wy[k]; ang[3 * k + 2] = p.wz[k];
+  }
+  const auto records = sim.contact_records();
+  std::vector<std::int64_t> ids;
+  std::vector<double> x, fj, fd, d, phi, xi, zeta;
+  for (const auto& r : records) {
+    ids.insert(ids.end(), {r.id_a, r.id_b});
+    x.push_back(r.x); fj.push_back(r.F_jkr); fd.push_back(r.F_damp); d.push_back(r.d); phi.push_back(r.phi);
+    xi.insert(xi.end(), {r.xi.x, r.xi.y, r.xi.z});
+    zeta.insert(zeta.end(), {r.zeta.x, r.zeta.y, r.zeta.z});
+  }
+  write_atomically(path, /*overwrite=*/true, [&](const std::string& tmp) {
+    const auto f = h5::File::create(tmp);
+    f.create_group("particles");
+    f.write("particles/id", p.id, 1);
+    f.write("particles/position", pos, 3);
+    f.write("particles/velocity", vel, 3);
+    f.write("particles/angular_velocity", ang, 3);
+    f.write("particles/radius", radius, 1);
+    f.create_group("contacts");
+    f.write("contacts/ids", ids, 2);
+    f.write("contacts/x", x, 1);
+    f.write("contacts/F_jkr", fj, 1);
+    f.write("contacts/F_damp", fd, 1);
+    f.write("contacts/d", d, 1);
+    f.write("contacts/phi_twist", phi, 1);
+    f.write("contacts/xi", xi, 3);
+    f.write("contacts/zeta", zeta, 3);
+    f.set("format", std::string("dustdem-snapshot"));
+    f.set("schema_version", kSnapshotSchemaVersion);
+    f.set("step", sim.step_count());
+    f.set("t", sim.time());
+    f.set("t_tc", sim.time() / m.tc);
+    f.set("L", sim.box_length());
+    f.set("phi", sim.filling_factor());
+    f.set("n", static_cast<std::int64_t>(n));
+    f.set("n_contacts", static_cast<std::int64_t>(records.size()));
+    f.set("r1", m.r1);
+    f.set("Fc", m.Fc);
+    f.set("delta0", m.delta0);
+    f.set("c0", m.c0);
+    f.set("material_name", m.in.name);
+    f.set("program_version", program_version);
+    f.flush();
+  });
+  write_snapshot_xdmf(path, n);
+}
+
+void write_snapshot_xdmf(const std::string& h5_path, std::size_t n) {
+  const std::filesystem::path h5(h5_path);
+  const std::string xdmf = (h5.parent_path() / h5.stem()).string() + ".xdmf";
+  const std::string file = h5.filename().string();
+  write_atomically(xdmf, true, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n  <Grid Name=\"particles\" GridType=\"Uniform\">\n";
+    out << fmt::format("   <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\"/>\n", n);
+    out << "   <Geometry GeometryType=\"XYZ\">\n";
+    out << fmt::format("    <DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/particles/position</DataItem>\n", n, file);
+    out << "   </Geometry>\n";
+    for (const char* name : {"radius", "id"}) {
+      out << fmt::format("   <Attribute Name=\"{}\" AttributeType=\"Scalar\" Center=\"Node\">\n", name);
+      out << fmt::format("    <DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"8\" Format=\"HDF\">{}:/particles/{}</DataItem>\n", n,
+                         std::string(name) == "id" ? "Int" : "Float", file, name);
+      out << "   </Attribute>\n";
+    }
+    for (const char* name : {"velocity", "angular_velocity"}) {
+      out << fmt::format("   <Attribute Name=\"{}\" AttributeType=\"Vector\" Center=\"Node\">\n", name);
+      out << fmt::format("    <DataItem Dimensions=\"{} 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">{}:/particles/{}</DataItem>\n", n, file, name);
+      out << "   </Attribute>\n";
+    }
+    out << "  </Grid>\n </Domain>\n</Xdmf>\n";
+    if (!out) throw std::runtime_error(xdmf + ": write failed");
+  });
+}
+
+SnapshotData read_snapshot(const std::string& path) {
+  const auto f = h5::File::open_read(path);
+  if (!f.has_attribute("format") || f.get_string("format") != "dustdem-snapshot")
+    throw std::runtime_error(fmt::format("{}: not a dustdem snapshot", path));
+  if (f.get_int("schema_version") != kSnapshotSchemaVersion)
+    throw std::runtime_error(fmt::format("{}: snapshot schema_version {} is not supported", path, f.get_int("schema_version")));
+  SnapshotData s;
+  s.t_tc = f.get_double("t_tc"); s.L = f.get_double("L"); s.phi = f.get_double("phi"); s.r1 = f.get_double("r1");
+  s.Fc = f.get_double("Fc"); s.c0 = f.get_double("c0"); s.n = f.get_int("n"); s.step = f.get_int("step");
+  s.position = f.read_doubles("particles/position", 3);
+  s.contact_ids = f.read_int64s("contacts/ids", 2);
+  s.x = f.read_doubles("contacts/x", 1);
+  s.F_jkr = f.read_doubles("contacts/F_jkr", 1);
+  s.F_damp = f.read_doubles("contacts/F_damp", 1);
+  s.d = f.read_doubles("contacts/d", 1);
+  if (s.position.size() != static_cast<std::size_t>(3 * s.n) || s.x.size() * 2 != s.contact_ids.size())
+    throw std::runtime_error(fmt::format("{}: inconsistent snapshot sizes", path));
+  return s;
+}
+
+}  // namespace dustdem

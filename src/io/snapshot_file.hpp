@@ -1,0 +1,30 @@
+#pragma once
+// Snapshots (HDF5), schema "dustdem-snapshot" version 1, with an XDMF file beside each so
+// ParaView opens the particles with their radius:
+//   /particles/{id [N], position, velocity, angular_velocity [N,3], radius [N]}
+//   /contacts/{ids [Nc,2], x, F_jkr, F_damp, d, phi_twist [Nc], xi, zeta [Nc,3]}
+//   root attributes: format, schema_version, step, t, t_tc, L, phi, n, n_contacts, r1, Fc,
+//   delta0, c0, material_name, program_version.
+#include <string>
+#include <vector>
+
+#include "run/simulation.hpp"
+
+namespace dustdem {
+
+inline constexpr std::int64_t kSnapshotSchemaVersion = 1;
+
+void write_snapshot(const std::string& path, const Simulation& sim, const std::string& program_version);
+// The XDMF companion of an HDF5 snapshot (path ends in .h5 → .xdmf).
+void write_snapshot_xdmf(const std::string& h5_path, std::size_t n);
+
+struct SnapshotData {  // what analysis reads back
+  double t_tc = 0, L = 0, phi = 0, r1 = 0, Fc = 0, c0 = 0;
+  std::int64_t n = 0, step = 0;
+  std::vector<double> position;  // [N,3] flat
+  std::vector<std::int64_t> contact_ids;  // [Nc,2] flat
+  std::vector<double> x, F_jkr, F_damp, d;
+};
+SnapshotData read_snapshot(const std::string& path);
+
+}  // namespace dustdem

@@ -1,0 +1,274 @@
+#include "run/production_run.hpp"
+
+#include <omp.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <optional>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <spdlog/sinks/basic_file_sink.h>
+#include <spdlog/spdlog.h>
+
+#include "io/aggregate_file.hpp"
+#include "io/atomic_write.hpp"
+#include "io/checkpoint_file.hpp"
+#include "io/snapshot_file.hpp"
+#include "io/timeseries_csv.hpp"
+#include "run/block_averager.hpp"
+
+namespace dustdem {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<int> g_stop_signal{0};
+extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
+
+// Installs the SIGINT/SIGTERM handlers for the lifetime of a run.
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal = 0;
+    old_int_ = std::signal(SIGINT, on_stop_signal);
+    old_term_ = std::signal(SIGTERM, on_stop_signal);
+  }
+  ~StopSignals() {
+    std::signal(SIGINT, old_int_);
+    std::signal(SIGTERM, old_term_);
+  }
+  StopSignals(const StopSignals&) = delete;
+  StopSignals& operator=(const StopSignals&) = delete;
+
+ private:
+  void (*old_int_)(int) = SIG_DFL;
+  void (*old_term_)(int) = SIG_DFL;
+};
+
+// Mirrors every log line into RUN_DIR/run.log for the lifetime of a run.
+class RunLog {
+ public:
+  explicit RunLog(const std::string& path) : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, false)) {
+    spdlog::default_logger()->sinks().push_back(sink_);
+  }
+  ~RunLog() {
+    auto& sinks = spdlog::default_logger()->sinks();
+    sinks.erase(std::remove(sinks.begin(), sinks.end(), sink_), sinks.end());
+  }
+  RunLog(const RunLog&) = delete;
+  RunLog& operator=(const RunLog&) = delete;
+
+ private:
+  std::shared_ptr<spdlog::sinks::basic_file_sink_mt> sink_;
+};
+
+std::vector<fs::path> checkpoints_newest_first(const std::string& run_dir) {
+  std::vector<std::pair<std::int64_t, fs::path>> found;
+  const fs::path dir = fs::path(run_dir) / "checkpoints";
+  if (!fs::is_directory(dir)) return {};
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("ckpt_", 0) != 0 || e.path().extension() != ".h5") continue;  // skips temporaries
+    try {
+      found.emplace_back(std::stoll(name.substr(5, name.size() - 8)), e.path());
+    } catch (const std::exception&) {
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<fs::path> out;
+  for (auto& f : found) out.push_back(f.second);
+  return out;
+}
+
+class Run {
+ public:
+  Run(RunConfig cfg, Simulation sim, TimeSeriesCsv csv, std::int64_t next_snapshot, const BlockSums* partial)
+      : cfg_(std::move(cfg)), sim_(std::move(sim)), csv_(std::move(csv)), averager_(cfg_.block_steps(), cfg_.sample_every),
+        next_snapshot_(next_snapshot) {
+    if (partial) averager_.restore(*partial);
+  }
+
+  RunOutcome loop() {
+    StopSignals signals;
+    const auto t0 = std::chrono::steady_clock::now();
+    auto last_ckpt = t0, last_progress = t0;
+    const std::int64_t first_step = sim_.step_count();
+    const double phi0 = sim_.filling_factor();
+    RunOutcome out;
+    sim_.timers().reset();
+    while (sim_.filling_factor() < cfg_.phi_stop) {
+      if (cfg_.max_steps > 0 && sim_.step_count() >= cfg_.max_steps) { out.step_limit = true; break; }
+      if (g_stop_signal.load() != 0) { out.interrupted = true; break; }
+      sim_.step();
+      auto timer = sim_.timers().time(Phase::Observers);
+      if (auto row = averager_.observe(sim_)) csv_.append(*row);
+      bool milestone = false;
+      while (next_snapshot_ < static_cast<std::int64_t>(cfg_.snapshot_phi.size()) &&
+             sim_.filling_factor() >= cfg_.snapshot_phi[static_cast<std::size_t>(next_snapshot_)]) {
+        write_snapshot_now(cfg_.snapshot_phi[static_cast<std::size_t>(next_snapshot_)]);
+        ++next_snapshot_;
+        milestone = true;
+      }
+      const auto now = std::chrono::steady_clock::now();
+      if (milestone || std::chrono::duration<double>(now - last_ckpt).count() >= 60.0 * cfg_.checkpoint_minutes) {
+        checkpoint();
+        last_ckpt = std::chrono::steady_clock::now();
+      }
+      if (std::chrono::duration<double>(now - last_progress).count() >= cfg_.progress_seconds) {
+        progress(t0, first_step, phi0);
+        last_progress = now;
+      }
+    }
+    checkpoint();
+    out.finished = !out.interrupted && !out.step_limit;
+    out.phi = sim_.filling_factor();
+    out.steps = sim_.step_count();
+    summary(t0, first_step);
+    if (out.interrupted)
+      spdlog::info("stopped by signal {} at step {} (phi = {:.5f}); continue with: dustdem resume {}", g_stop_signal.load(),
+                   sim_.step_count(), out.phi, cfg_.run_dir);
+    else if (out.step_limit)
+      spdlog::info("stopped at the step limit {} (phi = {:.5f}); continue with: dustdem resume {} --max-steps N", cfg_.max_steps,
+                   out.phi, cfg_.run_dir);
+    else
+      spdlog::info("reached phi_stop = {} at step {} (phi = {:.5f})", cfg_.phi_stop, sim_.step_count(), out.phi);
+    return out;
+  }
+
+ private:
+  void write_snapshot_now(double phi_mark) {
+    const std::string path = (fs::path(cfg_.run_dir) / "snapshots" / fmt::format("phi_{:.3f}.h5", phi_mark)).string();
+    write_snapshot(path, sim_, cfg_.program_version);
+    spdlog::info("snapshot {} (phi = {:.5f}, step {})", path, sim_.filling_factor(), sim_.step_count());
+  }
+
+  void checkpoint() {
+    CheckpointData d;
+    d.engine = sim_.export_state();
+    d.block = averager_.partial();
+    d.next_snapshot = next_snapshot_;
+    d.timeseries_bytes = csv_.sync();
+    d.config_json = cfg_.to_json();
+    d.program_version = cfg_.program_version;
+    const fs::path dir = fs::path(cfg_.run_dir) / "checkpoints";
+    write_checkpoint((dir / fmt::format("ckpt_{}.h5", sim_.step_count())).string(), d);
+    const auto all = checkpoints_newest_first(cfg_.run_dir);
+    for (std::size_t k = 2; k < all.size(); ++k) fs::remove(all[k]);  // keep the last two
+  }
+
+  void progress(std::chrono::steady_clock::time_point t0, std::int64_t first_step, double phi0) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double steps = static_cast<double>(sim_.step_count() - first_step);
+    const double rate = steps / wall, phi = sim_.filling_factor();
+    // φ grows as exp(6 C_v t/t_c): steps left = ln(φ_stop/φ) t_c/(6 C_v Δt).
+    const double left = std::log(cfg_.phi_stop / phi) / (6 * cfg_.cv * cfg_.dt_tc);
+    const double P = (sim_.sums().virial_jkr + sim_.sums().virial_damp + 2 * sim_.kinetic_energy()) /
+                     (3 * std::pow(sim_.box_length(), 3));
+    spdlog::info("step {} phi {:.5f} P {:.4g} Pa Z {:.4f} | {:.4g} steps/s {:.4g} particle-steps/s | ETA {:.1f} h", sim_.step_count(),
+                 phi, P, 2.0 * static_cast<double>(sim_.contacts().size()) / static_cast<double>(sim_.particles().size()), rate,
+                 rate * static_cast<double>(sim_.particles().size()), left / rate / 3600);
+    if (isatty(fileno(stderr))) {
+      const double frac = std::clamp(std::log(phi / phi0) / std::log(cfg_.phi_stop / phi0), 0.0, 1.0);
+      const int filled = static_cast<int>(40 * frac);
+      std::fprintf(stderr, "[%s%s] %5.1f %%\r", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   std::string(static_cast<std::size_t>(40 - filled), ' ').c_str(), 100 * frac);
+    }
+    (void)phi0;
+  }
+
+  void summary(std::chrono::steady_clock::time_point t0, std::int64_t first_step) {
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const double steps = static_cast<double>(sim_.step_count() - first_step);
+    spdlog::info("{} steps in {:.2f} s: {:.4g} particle-steps/s on {} thread(s)", sim_.step_count() - first_step, wall,
+                 steps * static_cast<double>(sim_.particles().size()) / wall, omp_get_max_threads());
+    for (int p = 0; p < static_cast<int>(Phase::Count); ++p)
+      spdlog::info("  {:<20} {:8.3f} s", kPhaseNames[p], sim_.timers().seconds(static_cast<Phase>(p)));
+  }
+
+  RunConfig cfg_;
+  Simulation sim_;
+  TimeSeriesCsv csv_;
+  BlockAverager averager_;
+  std::int64_t next_snapshot_;
+};
+
+bool holds_results(const fs::path& dir) {
+  return fs::exists(dir / "timeseries.csv") || fs::exists(dir / "checkpoints") || fs::exists(dir / "snapshots");
+}
+
+}  // namespace
+
+RunOutcome start_run(const RunConfig& config, bool force) {
+  const fs::path dir(config.run_dir);
+  if (holds_results(dir) && !force)
+    throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
+  const AggregateFile agg = read_aggregate_file(config.aggregate);
+  RunConfig cfg = config;
+  cfg.n = static_cast<std::int64_t>(agg.aggregate.positions.size());
+  cfg.seed = agg.aggregate.seed;
+  if (std::fabs(cfg.material.radius - agg.aggregate.radius) > 1e-12 * agg.aggregate.radius)
+    throw std::invalid_argument(fmt::format("material radius {} m does not match the radius {} m of {}", cfg.material.radius,
+                                            agg.aggregate.radius, config.aggregate));
+  if (!(cfg.cv > 0)) throw std::invalid_argument(fmt::format("--cv must be positive, got {}", cfg.cv));
+  if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
+  Simulation sim(cfg.simulation(), agg.aggregate.positions, agg.aggregate.bonds);  // validates before any step
+  if (!(cfg.phi_stop > sim.filling_factor()))
+    throw std::invalid_argument(fmt::format("--phi-stop {} is not above the starting filling factor {:.6g}", cfg.phi_stop,
+                                            sim.filling_factor()));
+  if (force) {
+    for (const char* old : {"timeseries.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis"}) fs::remove_all(dir / old);
+  }
+  fs::create_directories(dir / "checkpoints");
+  fs::create_directories(dir / "snapshots");
+  write_atomically((dir / "config.json").string(), true, [&](const std::string& tmp) {
+    std::ofstream(tmp) << cfg.to_json();
+  });
+  RunLog log((dir / "run.log").string());
+  spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
+               cfg.run_dir);
+  const Material& m = sim.config().material;
+  spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
+               cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
+  Run run(cfg, std::move(sim), TimeSeriesCsv::create((dir / "timeseries.csv").string()), 0, nullptr);
+  return run.loop();
+}
+
+RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
+  const auto candidates = checkpoints_newest_first(run_dir);
+  if (candidates.empty()) throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
+  std::optional<CheckpointData> data;
+  std::string used;
+  for (const auto& path : candidates) {
+    try {
+      data = read_checkpoint(path.string());
+      used = path.string();
+      break;
+    } catch (const std::exception& e) {
+      spdlog::warn("skipping unusable checkpoint: {}", e.what());
+    }
+  }
+  if (!data) throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} are corrupt)", run_dir, candidates.size()));
+  RunConfig cfg = RunConfig::from_json(data->config_json, used);
+  cfg.run_dir = run_dir;
+  if (options.phi_stop > 0) cfg.phi_stop = options.phi_stop;
+  if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
+  if (options.threads >= 0) cfg.threads = options.threads;
+  if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
+  RunLog log((fs::path(run_dir) / "run.log").string());
+  Simulation sim(cfg.simulation(), std::move(data->engine));
+  spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}", run_dir, used, sim.step_count(), sim.filling_factor(),
+               cfg.phi_stop);
+  auto csv = TimeSeriesCsv::reopen((fs::path(run_dir) / "timeseries.csv").string(), data->timeseries_bytes);
+  Run run(cfg, std::move(sim), std::move(csv), data->next_snapshot, &data->block);
+  return run.loop();
+}
+
+}  // namespace dustdem

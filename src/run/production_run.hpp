@@ -1,0 +1,30 @@
+#pragma once
+// A production compression run: the engine plus its observers (block averages into
+// timeseries.csv, snapshots at φ milestones, periodic checkpoints), progress reports and
+// clean stops on SIGINT/SIGTERM. Start with start(); continue with resume().
+#include <memory>
+#include <string>
+
+#include "run/run_config.hpp"
+
+namespace dustdem {
+
+struct RunOutcome {
+  bool finished = false;   // reached φ_stop
+  bool interrupted = false; // SIGINT/SIGTERM
+  bool step_limit = false;  // stopped at max_steps
+  double phi = 0;
+  std::int64_t steps = 0;
+};
+
+// New run: refuses a RUN_DIR that holds results unless force. Validates before any step.
+RunOutcome start_run(const RunConfig& config, bool force);
+struct ResumeOptions {
+  double phi_stop = 0;          // > 0: new φ_stop
+  std::int64_t max_steps = -1;  // ≥ 0: new step limit (0: none)
+  int threads = -1;             // ≥ 0: new thread count
+};
+// Continue from the newest valid checkpoint in run_dir.
+RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options);
+
+}  // namespace dustdem

@@ -1,0 +1,93 @@
+#include "run/run_config.hpp"
+
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "util/json_reader.hpp"
+
+namespace dustdem {
+
+SimulationConfig RunConfig::simulation() const {
+  SimulationConfig c;
+  c.material = Material::from(material);
+  c.dt_tc = dt_tc;
+  c.kn = kn;
+  c.cv = cv;
+  c.skin_r1 = skin_r1;
+  return c;
+}
+
+std::int64_t RunConfig::block_steps() const { return std::max<std::int64_t>(1, std::llround(average_window_tc / dt_tc)); }
+
+namespace {
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') out += '\\';
+    out += c;
+  }
+  return out + "\"";
+}
+}  // namespace
+
+std::string RunConfig::to_json() const {
+  const Material m = Material::from(material);
+  std::string phis;
+  for (std::size_t k = 0; k < snapshot_phi.size(); ++k) phis += fmt::format("{}{:.17g}", k ? ", " : "", snapshot_phi[k]);
+  return fmt::format(
+      "{{\n  \"program_version\": {},\n  \"aggregate\": {},\n  \"run_dir\": {},\n  \"n\": {},\n  \"seed\": {},\n"
+      "  \"material\": {{\"name\": {}, \"radius\": {:.17g}, \"gamma\": {:.17g}, \"young\": {:.17g}, \"poisson\": {:.17g}, "
+      "\"density\": {:.17g}, \"xi_crit\": {:.17g}, \"twist_convention\": {}, \"exact_tc\": {}}},\n"
+      "  \"derived\": {{\"tc\": {:.17g}, \"Fc\": {:.17g}, \"delta0\": {:.17g}, \"a0\": {:.17g}, \"m\": {:.17g}, \"c0\": {:.17g}, "
+      "\"k_r\": {:.17g}, \"k_s\": {:.17g}, \"k_t\": {:.17g}}},\n"
+      "  \"dt_tc\": {:.17g},\n  \"kn\": {:.17g},\n  \"cv\": {:.17g},\n  \"phi_stop\": {:.17g},\n  \"skin_r1\": {:.17g},\n"
+      "  \"average_window_tc\": {:.17g},\n  \"sample_every\": {},\n  \"snapshot_phi\": [{}],\n"
+      "  \"checkpoint_minutes\": {:.17g},\n  \"progress_seconds\": {:.17g},\n  \"threads\": {},\n  \"max_steps\": {}\n}}\n",
+      quoted(program_version), quoted(aggregate), quoted(run_dir), n, seed, quoted(material.name), material.radius,
+      material.surface_energy, material.young, material.poisson, material.density, material.xi_crit,
+      quoted(to_string(material.twist)), material.time_unit == TimeUnitFormula::Exact ? "true" : "false", m.tc, m.Fc, m.delta0,
+      m.a0, m.m, m.c0, m.k_r, m.k_s, m.k_t, dt_tc, kn, cv, phi_stop, skin_r1, average_window_tc, sample_every, phis,
+      checkpoint_minutes, progress_seconds, threads, max_steps);
+}
+
+RunConfig RunConfig::from_json(const std::string& text, const std::string& where) {
+  try {
+    const auto v = mini_json::Parser(text).parse();
+    RunConfig c;
+    c.program_version = v["program_version"].string;
+    c.aggregate = v["aggregate"].string;
+    c.run_dir = v["run_dir"].string;
+    c.n = static_cast<std::int64_t>(v["n"].num());
+    c.seed = static_cast<std::uint64_t>(v["seed"].num());
+    const auto& m = v["material"];
+    c.material.name = m["name"].string;
+    c.material.radius = m["radius"].num();
+    c.material.surface_energy = m["gamma"].num();
+    c.material.young = m["young"].num();
+    c.material.poisson = m["poisson"].num();
+    c.material.density = m["density"].num();
+    c.material.xi_crit = m["xi_crit"].num();
+    c.material.twist = twist_convention_from(m["twist_convention"].string);
+    c.material.time_unit = m["exact_tc"].boolean ? TimeUnitFormula::Exact : TimeUnitFormula::Rounded095;
+    c.dt_tc = v["dt_tc"].num();
+    c.kn = v["kn"].num();
+    c.cv = v["cv"].num();
+    c.phi_stop = v["phi_stop"].num();
+    c.skin_r1 = v["skin_r1"].num();
+    c.average_window_tc = v["average_window_tc"].num();
+    c.sample_every = static_cast<std::int64_t>(v["sample_every"].num());
+    c.snapshot_phi.clear();
+    for (std::size_t k = 0; k < v["snapshot_phi"].size(); ++k) c.snapshot_phi.push_back(v["snapshot_phi"][k].num());
+    c.checkpoint_minutes = v["checkpoint_minutes"].num();
+    c.progress_seconds = v["progress_seconds"].num();
+    c.threads = static_cast<int>(v["threads"].num());
+    c.max_steps = static_cast<std::int64_t>(v["max_steps"].num());
+    return c;
+  } catch (const std::exception& e) {
+    throw std::runtime_error(fmt::format("{}: malformed run configuration: {}", where, e.what()));
+  }
+}
+
+}  // namespace dustdem
