@@ -18,8 +18,8 @@ struct Result {
   std::string output;
 };
 
-Result run(const std::string& args) {
-  const std::string cmd = dustdem_binary() + " " + args + " 2>&1";
+Result run_shell(const std::string& cmd_line) {
+  const std::string cmd = cmd_line + " 2>&1";
   std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
   std::string out;
   std::array<char, 4096> buf{};
@@ -27,6 +27,8 @@ Result run(const std::string& args) {
   const int status = pclose(pipe.release());
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
+
+Result run(const std::string& args) { return run_shell(dustdem_binary() + " " + args); }
 
 }  // namespace
 
@@ -103,4 +105,53 @@ TEST_CASE("export: LAMMPS data file of an aggregate") {
   const auto junk = run("export " + dir + "/junk.h5 --lammps-data " + dir + "/j.data");
   CHECK(junk.rc != 0);
   CHECK(junk.output.find("junk.h5") != std::string::npos);
+}
+
+TEST_CASE("compress: SIGINT stops cleanly with a checkpoint; resume continues; SIGKILL while checkpointing leaves a resumable run") {
+  const auto dir = test_dir("cli_signals");
+  REQUIRE(run("aggregate --n 1024 --seed 2 -o " + dir + "/a.h5").rc == 0);
+  const std::string compress = dustdem_binary() + " compress " + dir + "/a.h5 --cv 1e-6 --progress-seconds 0.5 ";
+  const auto interrupted = run_shell("timeout --preserve-status -s INT 3 " + compress + "-o " + dir + "/int");
+  CHECK(interrupted.rc == 0);
+  CHECK(interrupted.output.find("stopped by signal 2") != std::string::npos);
+  CHECK(interrupted.output.find("dustdem resume " + dir + "/int") != std::string::npos);
+  const auto resumed = run("resume " + dir + "/int --max-steps 40000");
+  CHECK(resumed.rc == 0);
+  CHECK(resumed.output.find("resuming") != std::string::npos);
+  // Checkpoints every ~6 ms of wall time: a SIGKILL after 2 s almost surely lands inside a write.
+  const auto killed = run_shell("timeout -s KILL 2 " + compress + "--checkpoint-minutes 0.0001 -o " + dir + "/kill");
+  CHECK(killed.rc != 0);
+  const auto after_kill = run("resume " + dir + "/kill --max-steps 30000");
+  CHECK(after_kill.rc == 0);
+  CHECK(after_kill.output.find("stopped at the step limit 30000") != std::string::npos);
+}
+
+TEST_CASE("compress and resume: bad options give one clear line and a non-zero exit") {
+  const auto dir = test_dir("cli_compress_bad");
+  REQUIRE(run("aggregate --n 256 --seed 2 -o " + dir + "/a.h5").rc == 0);
+  const std::string base = "compress " + dir + "/a.h5 -o " + dir + "/r ";
+  const auto zero_cv = run(base + "--cv 0");
+  CHECK(zero_cv.rc != 0);
+  CHECK(zero_cv.output.find("--cv must be positive") != std::string::npos);
+  const auto low_stop = run(base + "--phi-stop 0.0001");
+  CHECK(low_stop.rc != 0);
+  CHECK(low_stop.output.find("not above the starting filling factor") != std::string::npos);
+  const auto big_dt = run(base + "--dt 0.9");
+  CHECK(big_dt.rc != 0);
+  CHECK(big_dt.output.find("stability limit") != std::string::npos);
+  const auto radius = run(base + "--material ice --radius 2e-7");
+  CHECK(radius.rc != 0);
+  CHECK(radius.output.find("does not match the radius") != std::string::npos);
+  const auto junk = run("compress " + dir + "/missing.h5 -o " + dir + "/r2");
+  CHECK(junk.rc != 0);
+  CHECK(junk.output.find("missing.h5") != std::string::npos);
+  REQUIRE(run(base + "--max-steps 100").rc == 0);
+  CHECK(run(base + "--max-steps 100").rc != 0);  // holds results
+  CHECK(run(base + "--max-steps 100 --force").rc == 0);
+  const auto physics = run("resume " + dir + "/r --cv 2e-7");
+  CHECK(physics.rc != 0);
+  CHECK(physics.output.find("would change the physics") != std::string::npos);
+  const auto none = run("resume " + dir);
+  CHECK(none.rc != 0);
+  CHECK(none.output.find("no checkpoints") != std::string::npos);
 }

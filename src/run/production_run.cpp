@@ -252,7 +252,11 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
       used = path.string();
       break;
     } catch (const std::exception& e) {
-      spdlog::warn("skipping unusable checkpoint: {}", e.what());
+      // Set aside (never deleted) so that "keep the last two" counts only usable checkpoints.
+      const std::string aside = path.string() + ".corrupt";
+      std::error_code ec;
+      fs::rename(path, aside, ec);
+      spdlog::warn("skipping unusable checkpoint ({}); renamed to {}", e.what(), aside);
     }
   }
   if (!data) throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} are corrupt)", run_dir, candidates.size()));

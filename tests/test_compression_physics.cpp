@@ -1,0 +1,95 @@
+// The physics a small compression must show (PHYSICS §8.5, §10.7, §10.9): the [A24] identity
+// g ≈ 4c0/(⟨Z⟩φ), ⟨Z⟩ starting at 2(N−1)/N, and the energy ledger.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "aggregate/aggregate.hpp"
+#include "aggregate/structure.hpp"
+#include "io/aggregate_file.hpp"
+#include "jkr.hpp"
+#include "run/production_run.hpp"
+#include "test_paths.hpp"
+
+using namespace dustdem;
+
+namespace {
+std::vector<std::vector<double>> read_rows(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<std::vector<double>> rows;
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) r.push_back(std::stod(cell));
+    rows.push_back(r);
+  }
+  return rows;
+}
+enum Col { t_tc, phi, L_r1, P, P_jkr, P_damp, P_kin, Z, n_contacts, F_mean, F_mean_pos, n_pos, g, g_pred,
+           E_kin, E_rot, U_normal, U_roll, U_slide, U_twist, W_damp, W_roll, W_slide, W_twist, W_break };
+}  // namespace
+
+TEST_CASE("2^10 BCCA, ice, C_v = 3e-6, k_n = 0.1 to phi = 0.04: identity, coordination, energy ledger") {
+  const auto dir = test_dir("compression_physics");
+  AggregateFile f;
+  f.aggregate = generate_aggregate(AggregateType::Bcca, 1024, 1, 1e-7);
+  f.material = Material::preset("ice");
+  f.report = structure_report(f.aggregate);
+  f.program_version = "test";
+  write_aggregate_file(dir + "/agg.h5", f, false);
+  RunConfig c;
+  c.aggregate = dir + "/agg.h5";
+  c.run_dir = dir + "/run";
+  c.material = Material::preset("ice");
+  c.cv = 3e-6;
+  c.kn = 0.1;
+  c.phi_stop = 0.04;
+  c.snapshot_phi = {};
+  c.progress_seconds = 1e9;
+  c.checkpoint_minutes = 1e9;
+  c.program_version = "test";
+  REQUIRE(start_run(c, false).finished);
+  const auto rows = read_rows(dir + "/run/timeseries.csv");
+  REQUIRE(rows.size() > 50);
+  const Material m = Material::from(c.material);
+
+  // ⟨Z⟩ starts at 2(N−1)/N: the first block holds the bonds and at most a few new contacts.
+  CHECK(rows.front()[Z] == doctest::Approx(2.0 * 1023 / 1024).epsilon(5e-3));
+
+  int checked = 0;
+  for (const auto& r : rows) {
+    if (r[phi] < 0.01) continue;
+    CAPTURE(r[phi]);
+    // Bookkeeping identity (PHYSICS §10.9): with the virial pressure the relation is exact to
+    // within the d–F correlation, 2 %.
+    const double g_virial = r[F_mean] / (std::numbers::pi * m.r1 * m.r1 * (r[P_jkr] + r[P_damp]));
+    CHECK(std::fabs(g_virial / r[g_pred] - 1) < 0.02);
+    // With the full pressure the kinetic part (undamped tangential modes excited by snap-ins,
+    // ∝ C_v) must be small once the network carries load.
+    if (r[phi] >= 0.025) CHECK(std::fabs(r[g] / r[g_pred] - 1) < 0.05);
+    ++checked;
+  }
+  CHECK(checked > 20);
+
+  // Energy ledger (PHYSICS §10.7): −∫P dV = Δ(kinetic + potential) + Σ dissipated, within 5 %.
+  const double dt = c.dt_tc, B = static_cast<double>(c.block_steps());
+  const double L0 = rows[0][L_r1] * m.r1 * std::exp(2 * c.cv * rows[0][t_tc]);
+  const auto volume = [&](double t) { return std::pow(L0 * std::exp(-2 * c.cv * t), 3); };
+  double work = 0;
+  for (std::size_t i = 0; i < rows.size(); ++i) work -= rows[i][P] * (volume((i + 1) * B * dt) - volume(i * B * dt));
+  const auto& last = rows.back();
+  const double E0 = 1023 * jkr::potential_of_y(jkr::y_closed_form(0.0)) * m.Fc * m.delta0;  // bonds at x = 0, at rest
+  const double E1 = last[E_kin] + last[E_rot] + last[U_normal] + last[U_roll] + last[U_slide] + last[U_twist];
+  const double dissipated = last[W_damp] + last[W_roll] + last[W_slide] + last[W_twist] + last[W_break];
+  MESSAGE("work " << work << " J, dE " << E1 - E0 << " J, dissipated " << dissipated << " J");
+  CHECK(work > 0);
+  CHECK(std::fabs((E1 - E0 + dissipated) - work) < 0.05 * work);
+}

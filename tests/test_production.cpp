@@ -1,0 +1,175 @@
+// Production runs: time series, snapshots, checkpoint-restart (issue: production runs).
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "aggregate/aggregate.hpp"
+#include "aggregate/structure.hpp"
+#include "io/aggregate_file.hpp"
+#include "io/checkpoint_file.hpp"
+#include "io/h5.hpp"
+#include "io/snapshot_file.hpp"
+#include "run/production_run.hpp"
+#include "test_paths.hpp"
+
+using namespace dustdem;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string make_aggregate(const std::string& dir, std::int64_t n, std::uint64_t seed) {
+  AggregateFile f;
+  f.aggregate = generate_aggregate(AggregateType::Bcca, n, seed, 1e-7);
+  f.material = Material::preset("ice");
+  f.report = structure_report(f.aggregate);
+  f.program_version = "test";
+  const std::string path = dir + "/agg.h5";
+  write_aggregate_file(path, f, true);
+  return path;
+}
+
+RunConfig small_run(const std::string& agg, const std::string& run_dir) {
+  RunConfig c;
+  c.aggregate = agg;
+  c.run_dir = run_dir;
+  c.material = Material::preset("ice");
+  c.cv = 1e-4;
+  c.kn = 0.1;
+  c.average_window_tc = 20;  // 200 steps per row
+  c.phi_stop = 0.9;
+  c.progress_seconds = 1e9;
+  c.checkpoint_minutes = 1e9;
+  c.snapshot_phi = {0.02};
+  c.program_version = "test";
+  return c;
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+bool same_state(const EngineState& a, const EngineState& b) {
+  const Particles &p = a.particles, &q = b.particles;
+  bool same = p.size() == q.size() && a.step == b.step && a.t == b.t && a.contacts.size() == b.contacts.size();
+  for (std::size_t k = 0; same && k < p.size(); ++k)
+    same = p.id[k] == q.id[k] && p.x[k] == q.x[k] && p.y[k] == q.y[k] && p.z[k] == q.z[k] && p.vx[k] == q.vx[k] &&
+           p.vy[k] == q.vy[k] && p.vz[k] == q.vz[k] && p.wx[k] == q.wx[k] && p.qw[k] == q.qw[k] && p.fx[k] == q.fx[k];
+  for (std::size_t s = 0; same && s < a.contacts.size(); ++s)
+    same = a.contacts.key[s] == b.contacts.key[s] && a.contacts.phi[s] == b.contacts.phi[s] && a.contacts.bax[s] == b.contacts.bax[s];
+  return same;
+}
+
+}  // namespace
+
+TEST_CASE("2M steps straight == M steps, stop, resume for M more: identical rows and bit-identical state") {
+  const auto dir = test_dir("resume_identity");
+  const std::string agg = make_aggregate(dir, 256, 4);
+  RunConfig straight = small_run(agg, dir + "/straight");
+  straight.max_steps = 6000;
+  const RunOutcome a = start_run(straight, false);
+  CHECK(a.step_limit);
+  CHECK(a.steps == 6000);
+  RunConfig split = small_run(agg, dir + "/split");
+  split.max_steps = 3100;  // not a block boundary: the averager's partial sums must be restored
+  CHECK(start_run(split, false).steps == 3100);
+  ResumeOptions more;
+  more.max_steps = 6000;
+  const RunOutcome b = resume_run(dir + "/split", more);
+  CHECK(b.steps == 6000);
+  const std::string rows_a = slurp(dir + "/straight/timeseries.csv"), rows_b = slurp(dir + "/split/timeseries.csv");
+  CHECK(std::count(rows_a.begin(), rows_a.end(), '\n') == 31);  // header + 30 blocks
+  CHECK(rows_a == rows_b);
+  const auto ca = read_checkpoint(dir + "/straight/checkpoints/ckpt_6000.h5");
+  const auto cb = read_checkpoint(dir + "/split/checkpoints/ckpt_6000.h5");
+  CHECK(same_state(ca.engine, cb.engine));
+  // Only the last two checkpoints are kept.
+  int n_ckpt = 0;
+  for (const auto& e : fs::directory_iterator(dir + "/split/checkpoints")) n_ckpt += e.path().extension() == ".h5";
+  CHECK(n_ckpt == 2);
+  // The run directory is refused without --force.
+  CHECK_THROWS_WITH_AS(start_run(split, false), doctest::Contains("already holds results"), std::runtime_error);
+  // config.json is complete and parses back.
+  const RunConfig back = RunConfig::from_json(slurp(dir + "/split/config.json"), "config.json");
+  CHECK(back.cv == split.cv);
+  CHECK(back.snapshot_phi == split.snapshot_phi);
+  CHECK(back.n == 256);
+}
+
+TEST_CASE("a truncated or flipped-byte checkpoint is detected and the previous one is used") {
+  const auto dir = test_dir("corrupt_checkpoint");
+  const std::string agg = make_aggregate(dir, 256, 5);
+  RunConfig c = small_run(agg, dir + "/run");
+  c.max_steps = 1000;
+  start_run(c, false);
+  ResumeOptions more;
+  more.max_steps = 2000;
+  resume_run(dir + "/run", more);  // checkpoints at 1000 and 2000
+  const std::string newest = dir + "/run/checkpoints/ckpt_2000.h5";
+  REQUIRE(fs::exists(newest));
+  {  // flip one byte in the middle of the file
+    std::fstream f(newest, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(newest) / 2));
+    char byte = 0;
+    f.read(&byte, 1);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(newest) / 2));
+    byte = static_cast<char>(byte ^ 0x5a);
+    f.write(&byte, 1);
+  }
+  CHECK_THROWS_AS(read_checkpoint(newest), std::runtime_error);
+  more.max_steps = 2500;
+  const RunOutcome r = resume_run(dir + "/run", more);  // falls back to ckpt_1000
+  CHECK(r.steps == 2500);
+  // Truncated newest checkpoint: same fallback.
+  const std::string latest = dir + "/run/checkpoints/ckpt_2500.h5";
+  REQUIRE(fs::exists(latest));
+  fs::resize_file(latest, fs::file_size(latest) / 3);
+  more.max_steps = 2600;
+  CHECK(resume_run(dir + "/run", more).steps == 2600);
+}
+
+TEST_CASE("resume refuses a directory without checkpoints and a checkpoint of another schema") {
+  const auto dir = test_dir("resume_refusals");
+  fs::create_directories(dir + "/empty");
+  CHECK_THROWS_WITH_AS(resume_run(dir + "/empty", {}), doctest::Contains("no checkpoints"), std::runtime_error);
+  fs::create_directories(dir + "/other/checkpoints");
+  {
+    const auto h = h5::File::create(dir + "/other/checkpoints/ckpt_10.h5");
+    h.set("format", std::string("dustdem-checkpoint"));
+    h.set("schema_version", std::int64_t{99});
+  }
+  CHECK_THROWS_AS(read_checkpoint(dir + "/other/checkpoints/ckpt_10.h5"), std::runtime_error);
+  CHECK_THROWS_WITH(read_checkpoint(dir + "/other/checkpoints/ckpt_10.h5"), doctest::Contains("schema_version 99"));
+  CHECK_THROWS_WITH_AS(resume_run(dir + "/other", {}), doctest::Contains("no valid checkpoint"), std::runtime_error);
+}
+
+TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them") {
+  const auto dir = test_dir("snapshots");
+  const std::string agg = make_aggregate(dir, 256, 6);
+  RunConfig c = small_run(agg, dir + "/run");
+  c.phi_stop = 0.03;
+  const RunOutcome r = start_run(c, false);
+  CHECK(r.finished);
+  const std::string snap = dir + "/run/snapshots/phi_0.020.h5";
+  REQUIRE(fs::exists(snap));
+  CHECK(fs::exists(dir + "/run/snapshots/phi_0.020.xdmf"));
+  const SnapshotData s = read_snapshot(snap);
+  CHECK(s.n == 256);
+  CHECK(s.phi >= 0.02);
+  CHECK(s.phi < 0.0201);
+  CHECK(s.x.size() >= 255);
+  for (std::size_t k = 0; k < s.x.size(); ++k) {
+    CHECK(s.x[k] >= -0.8255);
+    CHECK(s.F_jkr[k] == doctest::Approx(s.Fc * jkr::z_closed_form(s.x[k])).epsilon(1e-8));
+  }
+  CHECK(slurp(dir + "/run/snapshots/phi_0.020.xdmf").find("phi_0.020.h5:/particles/position") != std::string::npos);
+  CHECK(fs::exists(dir + "/run/run.log"));
+  CHECK(slurp(dir + "/run/run.log").find("reached phi_stop") != std::string::npos);
+}
