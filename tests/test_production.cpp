@@ -14,6 +14,7 @@
 #include "io/checkpoint_file.hpp"
 #include "io/h5.hpp"
 #include "io/snapshot_file.hpp"
+#include "analysis/analyze_run.hpp"
 #include "run/production_run.hpp"
 #include "test_paths.hpp"
 
@@ -172,4 +173,12 @@ TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them
   CHECK(slurp(dir + "/run/snapshots/phi_0.020.xdmf").find("phi_0.020.h5:/particles/position") != std::string::npos);
   CHECK(fs::exists(dir + "/run/run.log"));
   CHECK(slurp(dir + "/run/run.log").find("reached phi_stop") != std::string::npos);
+  // Analysis reads the files only.
+  const auto rep = analysis::analyze_run(dir + "/run");
+  CHECK(rep.snapshots == 1);
+  CHECK(rep.series_rows > 10);
+  for (const char* f : {"series.csv", "dissipation.csv", "snapshot_stats.csv", "fcum_all_phi_0.020.csv", "fcum_pos_phi_0.020.csv",
+                        "pdiff_all_d0.01_phi_0.020.csv", "pdiff_pos_d0.001_phi_0.020.csv"})
+    CHECK(fs::exists(dir + "/run/analysis/" + f));
+  CHECK_THROWS_WITH_AS(analysis::analyze_run(dir), doctest::Contains("no config.json"), std::runtime_error);
 }

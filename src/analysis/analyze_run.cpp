@@ -1,0 +1,146 @@
+#include "analysis/analyze_run.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "analysis/force_statistics.hpp"
+#include "io/atomic_write.hpp"
+#include "io/snapshot_file.hpp"
+#include "run/run_config.hpp"
+
+namespace dustdem::analysis {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// [A19] coordination law quoted by [A24] (PHYSICS §8.5).
+double z_law(double phi) { return 2.0 + 9.38 * std::pow(phi, 1.62); }
+
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  double at(std::size_t r, const std::string& c) const {
+    const auto it = std::find(columns.begin(), columns.end(), c);
+    if (it == columns.end()) throw std::runtime_error("timeseries.csv: missing column '" + c + "'");
+    return rows[r][static_cast<std::size_t>(it - columns.begin())];
+  }
+};
+
+// Rows with the wrong number of fields (a run writing its last line) are skipped.
+Table read_csv(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot read", path));
+  Table t;
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error(fmt::format("{}: empty file", path));
+  std::stringstream hs(line);
+  for (std::string c; std::getline(hs, c, ',');) t.columns.push_back(c);
+  while (std::getline(in, line)) {
+    std::vector<double> r;
+    std::stringstream ss(line);
+    try {
+      for (std::string c; std::getline(ss, c, ',');) r.push_back(std::stod(c));
+    } catch (const std::exception&) {
+      continue;
+    }
+    if (r.size() == t.columns.size()) t.rows.push_back(r);
+  }
+  return t;
+}
+
+void write_csv(const std::string& path, const std::string& header, const std::vector<std::vector<double>>& rows,
+               std::vector<std::string>& written) {
+  write_atomically(path, true, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << header << "\n";
+    for (const auto& r : rows) {
+      for (std::size_t k = 0; k < r.size(); ++k) out << (k ? "," : "") << fmt::format("{:.10g}", r[k]);
+      out << "\n";
+    }
+    if (!out) throw std::runtime_error(path + ": write failed");
+  });
+  written.push_back(path);
+}
+
+}  // namespace
+
+AnalysisReport analyze_run(const std::string& run_dir) {
+  const fs::path dir(run_dir);
+  std::ifstream cfg_in(dir / "config.json");
+  if (!cfg_in) throw std::runtime_error(fmt::format("{}: no config.json (not a dustdem run directory)", run_dir));
+  std::stringstream cfg_text;
+  cfg_text << cfg_in.rdbuf();
+  const RunConfig cfg = RunConfig::from_json(cfg_text.str(), (dir / "config.json").string());
+  const Material m = Material::from(cfg.material);
+  const fs::path out = dir / "analysis";
+  fs::create_directories(out);
+  AnalysisReport rep;
+
+  // Time series: ⟨F⟩, g with both predictions, ⟨Z⟩ with the law, P and its parts, dissipation.
+  if (fs::exists(dir / "timeseries.csv")) {
+    const Table t = read_csv((dir / "timeseries.csv").string());
+    std::vector<std::vector<double>> series, diss;
+    for (std::size_t r = 0; r < t.rows.size(); ++r) {
+      const double phi = t.at(r, "phi"), Z = t.at(r, "Z"), g = t.at(r, "g"), gp = t.at(r, "g_pred");
+      series.push_back({phi, t.at(r, "t_tc"), Z, z_law(phi), t.at(r, "F_mean") / m.Fc, t.at(r, "F_mean_pos") / m.Fc, g, gp,
+                        4 * m.c0 / (z_law(phi) * phi), g / gp, t.at(r, "P"), t.at(r, "P_jkr"), t.at(r, "P_damp"), t.at(r, "P_kin")});
+      diss.push_back({phi, t.at(r, "W_damp"), t.at(r, "W_roll"), t.at(r, "W_slide"), t.at(r, "W_twist"), t.at(r, "W_break")});
+    }
+    write_csv((out / "series.csv").string(),
+              "phi,t_tc,Z,Z_law,F_mean_Fc,F_mean_pos_Fc,g,g_pred,g_pred_law,g_over_g_pred,P,P_jkr,P_damp,P_kin", series, rep.files);
+    write_csv((out / "dissipation.csv").string(), "phi,W_damp,W_roll,W_slide,W_twist,W_break", diss, rep.files);
+    rep.series_rows = t.rows.size();
+  }
+
+  // Snapshots: force distributions and network statistics.
+  std::vector<fs::path> snaps;
+  if (fs::is_directory(dir / "snapshots"))
+    for (const auto& e : fs::directory_iterator(dir / "snapshots"))
+      if (e.path().extension() == ".h5" && e.path().filename().string().rfind("phi_", 0) == 0) snaps.push_back(e.path());
+  std::sort(snaps.begin(), snaps.end());
+  std::vector<std::vector<double>> stats;
+  for (const auto& path : snaps) {
+    const SnapshotData s = read_snapshot(path.string());
+    const std::string tag = path.stem().string();  // phi_0.100
+    std::vector<double> all, pos;
+    double sum_d = 0, sum_f = 0, sum_df = 0;
+    for (std::size_t k = 0; k < s.x.size(); ++k) {
+      const double f = s.F_jkr[k] / s.Fc;
+      all.push_back(f);
+      if (s.x[k] > 0) pos.push_back(f);
+      sum_d += s.d[k]; sum_f += s.F_jkr[k]; sum_df += s.d[k] * s.F_jkr[k];
+    }
+    for (const auto& [set, forces] : {std::pair{"all", &all}, std::pair{"pos", &pos}}) {
+      std::vector<std::vector<double>> cum;
+      for (const auto& p : cumulative_distribution(*forces)) cum.push_back({p.F, p.below, p.at_or_below});
+      write_csv((out / fmt::format("fcum_{}_{}.csv", set, tag)).string(), "F_Fc,f_cum_below,f_cum_at_or_below", cum, rep.files);
+      for (double delta : {0.01, 0.001}) {
+        std::vector<std::vector<double>> hist;
+        for (const auto& b : differential_distribution(*forces, delta)) hist.push_back({b.centre, b.p, static_cast<double>(b.count)});
+        write_csv((out / fmt::format("pdiff_{}_d{}_{}.csv", set, delta, tag)).string(), "F_Fc,p_diff,count", hist, rep.files);
+      }
+    }
+    const ForceSummary sa = summarize(all, 1e-3), sp = summarize(pos, 1e-3);
+    const double nc = static_cast<double>(s.x.size());
+    // PHYSICS §8.5: relative d–F covariance, cov(d, F)/(d̄ ⟨F⟩).
+    const double cov_rel = nc > 0 ? (sum_df / nc - (sum_d / nc) * (sum_f / nc)) / ((sum_d / nc) * (sum_f / nc)) : 0.0;
+    stats.push_back({s.phi, nc, 2 * nc / static_cast<double>(s.n), sa.mean, sp.mean, static_cast<double>(sp.n), sa.force_free_fraction,
+                     sa.mean_bearing, sa.max_abs, dead_end_fraction(s.n, s.contact_ids), cov_rel});
+  }
+  write_csv((out / "snapshot_stats.csv").string(),
+            "phi,n_contacts,Z,F_mean_Fc,F_mean_pos_Fc,n_pos,force_free_fraction,F_mean_bearing_Fc,max_abs_F_Fc,dead_end_fraction,"
+            "cov_dF_rel",
+            stats, rep.files);
+  rep.snapshots = snaps.size();
+  return rep;
+}
+
+}  // namespace dustdem::analysis
