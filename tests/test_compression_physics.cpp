@@ -66,7 +66,9 @@ TEST_CASE("2^10 BCCA, ice, C_v = 3e-6, k_n = 0.1 to phi = 0.04: identity, coordi
 
   int checked = 0;
   for (const auto& r : rows) {
-    if (r[phi] < 0.01) continue;
+    // Below φ ≈ 0.02 a 2^10 network's mean force crosses zero (|⟨F⟩| ~ 1e-5 F_c against a spread
+    // of ~1e-3 F_c) and the d–F correlation of PHYSICS §8.5 dominates the ratio.
+    if (r[phi] < 0.02) continue;
     CAPTURE(r[phi]);
     // Bookkeeping identity (PHYSICS §10.9): with the virial pressure the relation is exact to
     // within the d–F correlation, 2 %.
@@ -77,7 +79,7 @@ TEST_CASE("2^10 BCCA, ice, C_v = 3e-6, k_n = 0.1 to phi = 0.04: identity, coordi
     if (r[phi] >= 0.025) CHECK(std::fabs(r[g] / r[g_pred] - 1) < 0.05);
     ++checked;
   }
-  CHECK(checked > 20);
+  CHECK(checked > 20);  // blocks with φ ≥ 0.02
 
   // Energy ledger (PHYSICS §10.7): −∫P dV = Δ(kinetic + potential) + Σ dissipated, within 5 %.
   const double dt = c.dt_tc, B = static_cast<double>(c.block_steps());

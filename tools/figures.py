@@ -1,0 +1,238 @@
+#!/usr/bin/python3
+"""Figures of the target paper from dustdem run directories (after `dustdem analyze`).
+
+usage: /usr/bin/python3 tools/figures.py RUN_DIR [MORE_RUN_DIRS...] -o FIGDIR
+
+Writes PNG and PDF of each figure and, beside each, the CSV of the data it shows.
+"""
+import argparse
+import csv
+import json
+import math
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+try:
+    import h5py  # noqa: E402
+except ImportError:  # snapshots of the box need h5py; the other figures do not
+    h5py = None
+
+
+def read_csv(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return {k: [float(r[k]) for r in rows] for k in (rows[0].keys() if rows else [])}
+
+
+def write_csv(path, columns, data):
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(columns)
+        for row in zip(*data):
+            w.writerow(["%.10g" % v for v in row])
+
+
+class Run:
+    def __init__(self, path):
+        self.path = path
+        with open(os.path.join(path, "config.json")) as f:
+            self.config = json.load(f)
+        self.label = "%s N=%d Cv=%g" % (self.config["material"]["name"], self.config["n"], self.config["cv"])
+        analysis = os.path.join(path, "analysis")
+        if not os.path.isdir(analysis):
+            sys.exit("figures.py: %s has no analysis/ (run `dustdem analyze %s` first)" % (path, path))
+        self.analysis = analysis
+        self.series = read_csv(os.path.join(analysis, "series.csv"))
+        self.dissipation = read_csv(os.path.join(analysis, "dissipation.csv"))
+        self.snapshot_tags = sorted(
+            f[len("fcum_all_"):-4] for f in os.listdir(analysis) if f.startswith("fcum_all_phi_")
+        )
+
+    def nearest_tag(self, phi):
+        if not self.snapshot_tags:
+            return None
+        return min(self.snapshot_tags, key=lambda t: abs(float(t[4:]) - phi))
+
+
+def save(fig, figdir, name, columns, data):
+    fig.tight_layout()
+    for ext in ("png", "pdf"):
+        fig.savefig(os.path.join(figdir, name + "." + ext), dpi=130)
+    plt.close(fig)
+    write_csv(os.path.join(figdir, name + ".csv"), columns, data)
+    print("wrote", os.path.join(figdir, name + ".png"))
+
+
+def box_snapshot(run, phi, figdir, name):
+    """Paper Fig. 1: the box (blue) and the neighbouring periodic images (grey), projected on x-y."""
+    if h5py is None:
+        print("figures.py: h5py missing, skipping", name)
+        return
+    tag = run.nearest_tag(phi)
+    if tag is None:
+        return
+    with h5py.File(os.path.join(run.path, "snapshots", tag + ".h5"), "r") as f:
+        pos = f["particles/position"][...]
+        L = float(f.attrs["L"])
+        r1 = float(f.attrs["r1"])
+    fig, ax = plt.subplots(figsize=(6, 6))
+    xs, ys = pos[:, 0] / r1, pos[:, 1] / r1
+    size = (72.0 * 5.5 / (3 * L / r1)) ** 2 * 4  # marker area ~ a sphere of radius r1 in a 3L-wide plot
+    for i in (-1, 0, 1):
+        for j in (-1, 0, 1):
+            if i == 0 and j == 0:
+                continue
+            ax.scatter(xs + i * L / r1, ys + j * L / r1, s=size, c="0.7", linewidths=0)
+    ax.scatter(xs, ys, s=size, c="tab:blue", linewidths=0)
+    h = L / r1 / 2
+    ax.plot([-h, h, h, -h, -h], [-h, -h, h, h, -h], "k-", lw=1)
+    ax.set_xlim(-3 * h, 3 * h)
+    ax.set_ylim(-3 * h, 3 * h)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x / r1")
+    ax.set_ylabel("y / r1")
+    ax.set_title("%s, phi = %s (box: blue, neighbouring boxes: grey)" % (run.label, tag[4:]))
+    save(fig, figdir, name, ["x_r1", "y_r1", "z_r1"], [xs, ys, pos[:, 2] / r1])
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("runs", nargs="+")
+    ap.add_argument("-o", "--output", required=True)
+    args = ap.parse_args()
+    os.makedirs(args.output, exist_ok=True)
+    runs = [Run(p) for p in args.runs]
+    main_run = runs[0]
+    out = args.output
+
+    for phi, name in ((0.04, "fig1_box_phi0.04"), (0.1, "fig1_box_phi0.10")):
+        box_snapshot(main_run, phi, out, name)
+
+    # Fig. 2: cumulative force distributions at φ = 0.1 and 0.25 (all contacts and x > 0).
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    cols, data = [], []
+    for phi in (0.1, 0.25):
+        tag = main_run.nearest_tag(phi)
+        if tag is None:
+            continue
+        for subset, style in (("all", "-"), ("pos", "--")):
+            d = read_csv(os.path.join(main_run.analysis, "fcum_%s_%s.csv" % (subset, tag)))
+            ax.step(d["F_Fc"], d["f_cum_at_or_below"], style, where="post", label="%s, %s" % (tag, "all" if subset == "all" else "x > 0"))
+            cols += ["F_Fc_%s_%s" % (subset, tag), "f_cum_%s_%s" % (subset, tag)]
+            data += [d["F_Fc"], d["f_cum_at_or_below"]]
+    ax.set_xlabel("F / F_c")
+    ax.set_ylabel("f_cum(< F)")
+    ax.set_xlim(-0.2, 0.2)
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 2: cumulative distribution of contact forces")
+    padded = max((len(c) for c in data), default=0)
+    save(fig, out, "fig2_fcum", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+
+    # Fig. 3: ⟨F⟩(φ).
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for r in runs:
+        ax.loglog(r.series["phi"], [abs(v) for v in r.series["F_mean_Fc"]], label=r.label)
+    ax.set_xlabel("filling factor phi")
+    ax.set_ylabel("|<F>| / F_c")
+    ax.legend()
+    ax.set_title("Fig. 3: mean contact force")
+    save(fig, out, "fig3_mean_force", ["phi", "F_mean_Fc"], [main_run.series["phi"], main_run.series["F_mean_Fc"]])
+
+    # Fig. 4: g(φ) with 4c0/(<Z>φ), every run on one plot.
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    cols, data = [], []
+    for r in runs:
+        keep = [k for k, p in enumerate(r.series["phi"]) if p >= 0.01]
+        phi = [r.series["phi"][k] for k in keep]
+        ax.loglog(phi, [r.series["g"][k] for k in keep], "o", ms=3, label="g, " + r.label)
+        ax.loglog(phi, [r.series["g_pred"][k] for k in keep], "-", label="4c0/(<Z>phi), " + r.label)
+        ax.loglog(phi, [r.series["g_pred_law"][k] for k in keep], ":", label="4c0/(Z_law phi), " + r.label)
+        cols += ["phi_" + r.label, "g_" + r.label, "g_pred_" + r.label]
+        data += [phi, [r.series["g"][k] for k in keep], [r.series["g_pred"][k] for k in keep]]
+    ax.set_xlabel("filling factor phi")
+    ax.set_ylabel("g = <F> / (pi r1^2 P)")
+    ax.legend(fontsize=7)
+    ax.set_title("Fig. 4: normalized mean force")
+    padded = max((len(c) for c in data), default=0)
+    save(fig, out, "fig4_g", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+
+    # Fig. 5: <Z>(φ) with 2 + 9.38 φ^1.62.
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    for r in runs:
+        ax.plot(r.series["phi"], r.series["Z"], label=r.label)
+    phis = sorted(main_run.series["phi"])
+    ax.plot(phis, [2 + 9.38 * p ** 1.62 for p in phis], "k--", label="2 + 9.38 phi^1.62")
+    ax.set_xscale("log")
+    ax.set_xlabel("filling factor phi")
+    ax.set_ylabel("<Z>")
+    ax.legend()
+    ax.set_title("Fig. 5: coordination number")
+    save(fig, out, "fig5_Z", ["phi", "Z", "Z_law"], [main_run.series["phi"], main_run.series["Z"], main_run.series["Z_law"]])
+
+    # Fig. 6: p_diff at Δ = 0.01 and 0.001 F_c.
+    tag = main_run.nearest_tag(0.25) or (main_run.snapshot_tags[-1] if main_run.snapshot_tags else None)
+    if tag:
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+        cols, data = [], []
+        for ax, delta in zip(axes, ("0.01", "0.001")):
+            d = read_csv(os.path.join(main_run.analysis, "pdiff_all_d%s_%s.csv" % (delta, tag)))
+            ax.semilogy(d["F_Fc"], [max(v, 1e-12) for v in d["p_diff"]], drawstyle="steps-mid")
+            ax.set_xlabel("F / F_c")
+            ax.set_ylabel("p_diff [1/F_c]")
+            ax.set_xlim(-0.3, 0.3)
+            ax.set_title("Delta = %s F_c, %s" % (delta, tag))
+            cols += ["F_Fc_d" + delta, "p_diff_d" + delta]
+            data += [d["F_Fc"], d["p_diff"]]
+        padded = max(len(c) for c in data)
+        save(fig, out, "fig6_pdiff", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+
+    # Fig. 7: f_cum of every run at φ = 0.25.
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    cols, data = [], []
+    for r in runs:
+        t = r.nearest_tag(0.25)
+        if t is None:
+            continue
+        d = read_csv(os.path.join(r.analysis, "fcum_all_%s.csv" % t))
+        ax.step(d["F_Fc"], d["f_cum_at_or_below"], where="post", label="%s, %s" % (r.label, t))
+        cols += ["F_Fc_" + r.label, "f_cum_" + r.label]
+        data += [d["F_Fc"], d["f_cum_at_or_below"]]
+    ax.set_xlabel("F / F_c")
+    ax.set_ylabel("f_cum(< F)")
+    ax.set_xlim(-0.2, 0.2)
+    ax.legend(fontsize=8)
+    ax.set_title("Fig. 7: cumulative distributions of several runs")
+    padded = max((len(c) for c in data), default=0)
+    save(fig, out, "fig7_fcum_runs", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+
+    # P(φ) and its parts.
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    s = main_run.series
+    for key, style in (("P", "k-"), ("P_jkr", "b--"), ("P_damp", "g:"), ("P_kin", "r-.")):
+        ax.loglog(s["phi"], [max(abs(v), 1e-30) for v in s[key]], style, label="|%s|" % key)
+    ax.set_xlabel("filling factor phi")
+    ax.set_ylabel("pressure [Pa]")
+    ax.legend()
+    ax.set_title("Virial pressure and its parts, " + main_run.label)
+    save(fig, out, "pressure", ["phi", "P", "P_jkr", "P_damp", "P_kin"], [s["phi"], s["P"], s["P_jkr"], s["P_damp"], s["P_kin"]])
+
+    # Dissipation channels.
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    d = main_run.dissipation
+    for key in ("W_damp", "W_roll", "W_slide", "W_twist", "W_break"):
+        ax.semilogx(d["phi"], d[key], label=key)
+    ax.set_xlabel("filling factor phi")
+    ax.set_ylabel("cumulative dissipated energy [J]")
+    ax.legend()
+    ax.set_title("Dissipation per channel, " + main_run.label)
+    save(fig, out, "dissipation", ["phi", "W_damp", "W_roll", "W_slide", "W_twist", "W_break"],
+         [d["phi"], d["W_damp"], d["W_roll"], d["W_slide"], d["W_twist"], d["W_break"]])
+
+
+if __name__ == "__main__":
+    main()
