@@ -181,7 +181,7 @@ def main():
         cols, data = [], []
         for ax, delta in zip(axes, ("0.01", "0.001")):
             d = read_csv(os.path.join(main_run.analysis, "pdiff_all_d%s_%s.csv" % (delta, tag)))
-            ax.semilogy(d["F_Fc"], [max(v, 1e-12) for v in d["p_diff"]], drawstyle="steps-mid")
+            ax.plot(d["F_Fc"], d["p_diff"], drawstyle="steps-mid")
             ax.set_xlabel("F / F_c")
             ax.set_ylabel("p_diff [1/F_c]")
             ax.set_xlim(-0.3, 0.3)

@@ -11,6 +11,8 @@
 
 #include "app/commands.hpp"
 #include "io/aggregate_file.hpp"
+#include "io/checkpoint_file.hpp"
+#include "run/run_config.hpp"
 #include "run/simulation.hpp"
 
 namespace dustdem::app {
@@ -22,26 +24,38 @@ struct BenchOptions {
   int threads = 0;
   bool json = false;
   double cv = 1e-7;
+  bool from_checkpoint = false;
 };
+
+// The workload: an aggregate at the start of compression, or a saved (compressed) state.
+Simulation make_workload(const BenchOptions& o) {
+  if (o.from_checkpoint) {
+    CheckpointData d = read_checkpoint(o.input);
+    const RunConfig cfg = RunConfig::from_json(d.config_json, o.input);
+    return Simulation(cfg.simulation(), std::move(d.engine));
+  }
+  const AggregateFile file = read_aggregate_file(o.input);
+  SimulationConfig cfg;
+  cfg.material = Material::from(Material::preset("ice"));
+  cfg.cv = o.cv;
+  cfg.kn = 0.01;
+  cfg.dt_tc = 0.1;
+  return Simulation(cfg, file.aggregate.positions, file.aggregate.bonds);
+}
 }  // namespace
 
 void add_bench_command(CLI::App& app) {
   auto o = std::make_shared<BenchOptions>();
   auto* cmd = app.add_subcommand("bench", "measure engine throughput (particle-steps/s) on an aggregate");
-  cmd->add_option("input", o->input, "aggregate file (.h5)")->required();
+  cmd->add_option("input", o->input, "aggregate file (.h5), or a checkpoint with --checkpoint")->required();
+  cmd->add_flag("--checkpoint", o->from_checkpoint, "the input is a checkpoint: time that (compressed) state with its own settings");
   cmd->add_option("--steps", o->steps, "timed steps (after 200 warm-up steps)")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", o->threads, "OpenMP threads (0: OpenMP default)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--cv", o->cv, "compression rate C_v")->check(CLI::PositiveNumber);
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->callback([o] {
     if (o->threads > 0) omp_set_num_threads(o->threads);
-    const AggregateFile file = read_aggregate_file(o->input);
-    SimulationConfig cfg;
-    cfg.material = Material::from(Material::preset("ice"));
-    cfg.cv = o->cv;
-    cfg.kn = 0.01;
-    cfg.dt_tc = 0.1;
-    Simulation sim(cfg, file.aggregate.positions, file.aggregate.bonds);
+    Simulation sim = make_workload(*o);
     sim.run(200);
     sim.timers().reset();
     std::int64_t contact_steps = 0;
