@@ -155,3 +155,21 @@ TEST_CASE("compress and resume: bad options give one clear line and a non-zero e
   CHECK(none.rc != 0);
   CHECK(none.output.find("no checkpoints") != std::string::npos);
 }
+
+TEST_CASE("export: a snapshot as a LAMMPS dump for OVITO") {
+  const auto dir = test_dir("cli_dump");
+  REQUIRE(run("aggregate --n 256 --seed 3 -o " + dir + "/a.h5").rc == 0);
+  REQUIRE(run("compress " + dir + "/a.h5 -o " + dir + "/r --cv 1e-4 --kn 0.1 --phi-stop 0.011 --snapshot-phi 0.01").rc == 0);
+  const auto r = run("export " + dir + "/r/snapshots/phi_0.010.h5 --lammps " + dir + "/s.dump");
+  CHECK(r.rc == 0);
+  std::ifstream in(dir + "/s.dump");
+  std::string line, all;
+  int lines = 0;
+  while (std::getline(in, line)) { all += line + "\n"; ++lines; }
+  CHECK(all.find("ITEM: NUMBER OF ATOMS\n256\n") != std::string::npos);
+  CHECK(all.find("ITEM: BOX BOUNDS pp pp pp") != std::string::npos);
+  CHECK(all.find("ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz") != std::string::npos);
+  CHECK(lines == 9 + 256);
+  CHECK(run("export " + dir + "/a.h5 --lammps " + dir + "/bad.dump").rc != 0);  // an aggregate is not a snapshot
+  CHECK(run("export " + dir + "/a.h5").rc != 0);
+}

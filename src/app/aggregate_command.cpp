@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -15,6 +16,7 @@
 #include "dustdem_version.hpp"
 #include "io/aggregate_file.hpp"
 #include "io/atomic_write.hpp"
+#include "io/snapshot_file.hpp"
 
 namespace dustdem::app {
 
@@ -66,32 +68,74 @@ void add_aggregate_command(CLI::App& app) {
   });
 }
 
+namespace {
+
+void export_lammps_data(const std::string& input, const std::string& output, bool force) {
+  const AggregateFile file = read_aggregate_file(input);
+  const Aggregate& a = file.aggregate;
+  // PHYSICS §6.5: the initial compression box, centred on the aggregate's bounding box.
+  const double L = initial_box_length(a.positions, a.radius);
+  Vec3 lo = a.positions[0], hi = a.positions[0];
+  for (const auto& x : a.positions) {
+    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
+    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
+  }
+  const Vec3 centre = 0.5 * (lo + hi);
+  write_atomically(output, force, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << fmt::format("LAMMPS data file: dustdem {} aggregate, N = {}, seed {}, material {} (units si)\n\n", a.generator,
+                       a.positions.size(), a.seed, file.material.name);
+    out << fmt::format("{} atoms\n1 atom types\n\n", a.positions.size());
+    for (const char* axis : {"x", "y", "z"}) out << fmt::format("{:.17g} {:.17g} {}lo {}hi\n", -L / 2, L / 2, axis, axis);
+    out << "\nAtoms # sphere\n\n";
+    for (std::size_t k = 0; k < a.positions.size(); ++k) {
+      const Vec3 x = a.positions[k] - centre;
+      out << fmt::format("{} 1 {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", k + 1, 2 * a.radius, file.material.density, x.x, x.y, x.z);
+    }
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("{}: write failed", output));
+  });
+  spdlog::info("wrote {} ({} atoms, box edge {:.6g} m)", output, a.positions.size(), L);
+}
+
+// A snapshot as one frame of a LAMMPS text dump (OVITO reads it; ids are 1-based).
+void export_lammps_dump(const std::string& input, const std::string& output, bool force) {
+  const SnapshotData s = read_snapshot(input);
+  write_atomically(output, force, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << fmt::format("ITEM: TIMESTEP\n{}\nITEM: NUMBER OF ATOMS\n{}\nITEM: BOX BOUNDS pp pp pp\n", s.step, s.n);
+    for (int k = 0; k < 3; ++k) out << fmt::format("{:.17g} {:.17g}\n", -s.L / 2, s.L / 2);
+    out << "ITEM: ATOMS id type radius x y z vx vy vz omegax omegay omegaz\n";
+    for (std::int64_t k = 0; k < s.n; ++k) {
+      const auto* x = &s.position[3 * k];
+      const auto* v = &s.velocity[3 * k];
+      const auto* w = &s.angular_velocity[3 * k];
+      out << fmt::format("{} 1 {:.9g} {:.17g} {:.17g} {:.17g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", s.id[k] + 1, s.r1, x[0], x[1],
+                         x[2], v[0], v[1], v[2], w[0], w[1], w[2]);
+    }
+    out.flush();
+    if (!out) throw std::runtime_error(fmt::format("{}: write failed", output));
+  });
+  spdlog::info("wrote {} ({} atoms, phi = {:.4f})", output, s.n, s.phi);
+}
+
+}  // namespace
+
 void add_export_command(CLI::App& app) {
   auto input = std::make_shared<std::string>();
-  auto output = std::make_shared<std::string>();
+  auto data = std::make_shared<std::string>();
+  auto dump = std::make_shared<std::string>();
   auto force = std::make_shared<bool>(false);
-  auto* cmd = app.add_subcommand("export", "write an aggregate in another format");
-  cmd->add_option("input", *input, "aggregate file (.h5)")->required();
-  cmd->add_option("--lammps-data", *output, "LAMMPS data file (atom_style sphere, SI units)")->required();
+  auto* cmd = app.add_subcommand("export", "write an aggregate (LAMMPS data) or a snapshot (LAMMPS dump) for LAMMPS/OVITO");
+  cmd->add_option("input", *input, "aggregate file or snapshot (.h5)")->required();
+  auto* d = cmd->add_option("--lammps-data", *data, "LAMMPS data file of an aggregate (atom_style sphere, SI units)");
+  auto* u = cmd->add_option("--lammps,--lammps-dump", *dump, "LAMMPS text dump of a snapshot (one frame)");
+  d->excludes(u);
   cmd->add_flag("--force", *force, "overwrite an existing output file");
-  cmd->callback([input, output, force] {
-    const AggregateFile file = read_aggregate_file(*input);
-    const Aggregate& a = file.aggregate;
-    const double L = initial_box_length(a.positions, a.radius);  // PHYSICS §6.5
-    write_atomically(*output, *force, [&](const std::string& tmp) {
-      std::ofstream out(tmp);
-      out << fmt::format("LAMMPS data file: dustdem {} aggregate, N = {}, seed {}, material {} (units si)\n\n",
-                         a.generator, a.positions.size(), a.seed, file.material.name);
-      out << fmt::format("{} atoms\n1 atom types\n\n", a.positions.size());
-      for (const char* axis : {"x", "y", "z"}) out << fmt::format("{:.17g} {:.17g} {}lo {}hi\n", -L / 2, L / 2, axis, axis);
-      out << "\nAtoms # sphere\n\n";
-      for (std::size_t k = 0; k < a.positions.size(); ++k)
-        out << fmt::format("{} 1 {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}\n", k + 1, 2 * a.radius, file.material.density,
-                           a.positions[k].x, a.positions[k].y, a.positions[k].z);
-      out.flush();
-      if (!out) throw std::runtime_error(fmt::format("{}: write failed", *output));
-    });
-    spdlog::info("wrote {} ({} atoms, box edge {:.6g} m)", *output, a.positions.size(), L);
+  cmd->callback([input, data, dump, force] {
+    if (!data->empty()) export_lammps_data(*input, *data, *force);
+    else if (!dump->empty()) export_lammps_dump(*input, *dump, *force);
+    else throw std::invalid_argument("export: give --lammps-data OUT.data (aggregate) or --lammps OUT.dump (snapshot)");
   });
 }
 

@@ -104,12 +104,17 @@ SnapshotData read_snapshot(const std::string& path) {
   s.t_tc = f.get_double("t_tc"); s.L = f.get_double("L"); s.phi = f.get_double("phi"); s.r1 = f.get_double("r1");
   s.Fc = f.get_double("Fc"); s.c0 = f.get_double("c0"); s.n = f.get_int("n"); s.step = f.get_int("step");
   s.position = f.read_doubles("particles/position", 3);
+  s.velocity = f.read_doubles("particles/velocity", 3);
+  s.angular_velocity = f.read_doubles("particles/angular_velocity", 3);
+  s.id = f.read_int64s("particles/id", 1);
   s.contact_ids = f.read_int64s("contacts/ids", 2);
   s.x = f.read_doubles("contacts/x", 1);
   s.F_jkr = f.read_doubles("contacts/F_jkr", 1);
   s.F_damp = f.read_doubles("contacts/F_damp", 1);
   s.d = f.read_doubles("contacts/d", 1);
-  if (s.position.size() != static_cast<std::size_t>(3 * s.n) || s.x.size() * 2 != s.contact_ids.size())
+  if (s.position.size() != static_cast<std::size_t>(3 * s.n) || s.velocity.size() != s.position.size() ||
+      s.angular_velocity.size() != s.position.size() || s.id.size() != static_cast<std::size_t>(s.n) ||
+      s.x.size() * 2 != s.contact_ids.size())
     throw std::runtime_error(fmt::format("{}: inconsistent snapshot sizes", path));
   return s;
 }

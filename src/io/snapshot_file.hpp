@@ -21,7 +21,8 @@ void write_snapshot_xdmf(const std::string& h5_path, std::size_t n);
 struct SnapshotData {  // what analysis reads back
   double t_tc = 0, L = 0, phi = 0, r1 = 0, Fc = 0, c0 = 0;
   std::int64_t n = 0, step = 0;
-  std::vector<double> position;  // [N,3] flat
+  std::vector<double> position, velocity, angular_velocity;  // [N,3] flat
+  std::vector<std::int64_t> id;
   std::vector<std::int64_t> contact_ids;  // [Nc,2] flat
   std::vector<double> x, F_jkr, F_damp, d;
 };
