@@ -41,48 +41,40 @@ struct Dissipation {
   return dot(zeta, zeta) > p.zeta_crit * p.zeta_crit || dot(xi, xi) > p.xi_crit * p.xi_crit || std::fabs(phi) > p.phi_crit;
 }
 
+namespace detail {
+// PHYSICS §4.5 pointer move for a displacement u past its limit u_crit: c = (1 − u_crit/|u|) u,
+// n_i ← normalize(n_i − α_i c/(2ℓ)), n_j ← normalize(n_j + s α_j c/(2ℓ)), α = 1/(1 − (n·ĉ)²).
+// s = +1 (sliding: opposite moves) or −1 (rolling: same moves). False when |c| is zero.
+inline bool move_pointers(Vec3 u, double u_crit, double two_ell, double s, Vec3& n_i, Vec3& n_j) {
+  const Vec3 c = (1.0 - u_crit / norm(u)) * u;
+  const double cn = norm(c);
+  if (!(cn > 0.0)) return false;
+  const Vec3 ch = (1.0 / cn) * c;
+  const double ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
+  const double aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
+  n_i = normalized(n_i - (ai / two_ell) * c);
+  n_j = normalized(n_j + (s * aj / two_ell) * c);
+  return true;
+}
+}  // namespace detail
+
 // PHYSICS §4.5: move the pointers so the sliding and then the rolling displacement sit at
 // their critical values, and clamp |φ| ≤ φ_crit symmetrically (the [DS] one-sided clamp is a
 // bug). The energy each spring loses is returned as dissipated (exact U before − U after).
 [[gnu::noinline]] inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, Vec3& n_j, double& phi) {
   Dissipation lost;
-  {  // 1. sliding: n_i and n_j move in opposite directions, ξ unchanged to first order.
-    const Vec3 zeta = sliding_displacement(p, n_i, n_j, n_c);
-    const double zn2 = dot(zeta, zeta);
-    if (zn2 > p.zeta_crit * p.zeta_crit) {  // squared compare: no root on the common path
-      const double zn = std::sqrt(zn2);
-      const Vec3 c = (1.0 - p.zeta_crit / zn) * zeta;
-      const double cn = norm(c);
-      if (cn > 0.0) {
-        const Vec3 ch = (1.0 / cn) * c;
-        const double ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
-        const double aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
-        const double before = sliding_energy(p, zeta);
-        n_i = normalized(n_i - (ai / (2.0 * p.r1)) * c);
-        n_j = normalized(n_j + (aj / (2.0 * p.r1)) * c);
-        lost.slide = before - sliding_energy(p, sliding_displacement(p, n_i, n_j, n_c));
-        lost.pointers_moved = true;
-      }
-    }
+  // 1. sliding: n_i and n_j move in opposite directions, ξ unchanged to first order.
+  const Vec3 zeta = sliding_displacement(p, n_i, n_j, n_c);
+  if (dot(zeta, zeta) > p.zeta_crit * p.zeta_crit &&  // squared compare: no root on the common path
+      detail::move_pointers(zeta, p.zeta_crit, 2.0 * p.r1, +1.0, n_i, n_j)) {
+    lost.slide = sliding_energy(p, zeta) - sliding_energy(p, sliding_displacement(p, n_i, n_j, n_c));
+    lost.pointers_moved = true;
   }
-  {  // 2. rolling: both pointers move the same way, ζ unchanged to first order.
-    const Vec3 xi = rolling_displacement(p, n_i, n_j);
-    const double xn2 = dot(xi, xi);
-    if (xn2 > p.xi_crit * p.xi_crit) {
-      const double xn = std::sqrt(xn2);
-      const Vec3 c = (1.0 - p.xi_crit / xn) * xi;
-      const double cn = norm(c);
-      if (cn > 0.0) {
-        const Vec3 ch = (1.0 / cn) * c;
-        const double ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
-        const double aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
-        const double before = rolling_energy(p, xi);
-        n_i = normalized(n_i - (ai / (2.0 * p.R)) * c);
-        n_j = normalized(n_j - (aj / (2.0 * p.R)) * c);
-        lost.roll = before - rolling_energy(p, rolling_displacement(p, n_i, n_j));
-        lost.pointers_moved = true;
-      }
-    }
+  // 2. rolling: both pointers move the same way, ζ unchanged to first order.
+  const Vec3 xi = rolling_displacement(p, n_i, n_j);
+  if (dot(xi, xi) > p.xi_crit * p.xi_crit && detail::move_pointers(xi, p.xi_crit, 2.0 * p.R, -1.0, n_i, n_j)) {
+    lost.roll = rolling_energy(p, xi) - rolling_energy(p, rolling_displacement(p, n_i, n_j));
+    lost.pointers_moved = true;
   }
   // 3. twisting, symmetric clamp.
   if (std::fabs(phi) > p.phi_crit) {

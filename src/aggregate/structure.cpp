@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <utility>
 #include <unordered_map>
 
 namespace dustdem {
@@ -19,17 +20,27 @@ double radius_of_gyration(const std::vector<Vec3>& positions) {
 
 namespace {
 
-Vec3 extent_of(const std::vector<Vec3>& positions) {
+std::pair<Vec3, Vec3> bounds_of(const std::vector<Vec3>& positions) {
   Vec3 lo{std::numeric_limits<double>::max(), std::numeric_limits<double>::max(), std::numeric_limits<double>::max()};
   Vec3 hi = -lo;
   for (const auto& p : positions) {
     lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
     hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
   }
+  return {lo, hi};
+}
+
+Vec3 extent_of(const std::vector<Vec3>& positions) {
+  const auto [lo, hi] = bounds_of(positions);
   return hi - lo;
 }
 
 }  // namespace
+
+Vec3 bounding_box_centre(const std::vector<Vec3>& positions) {
+  const auto [lo, hi] = bounds_of(positions);
+  return 0.5 * (lo + hi);
+}
 
 double initial_box_length(const std::vector<Vec3>& positions, double radius) {
   const Vec3 e = extent_of(positions);

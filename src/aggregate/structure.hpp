@@ -17,6 +17,8 @@ struct StructureReport {
 
 double radius_of_gyration(const std::vector<Vec3>& positions);
 StructureReport structure_report(const Aggregate& agg);
+// Centre of the axis-aligned bounding box of the centres (the compression box is centred there).
+Vec3 bounding_box_centre(const std::vector<Vec3>& positions);
 // PHYSICS §6.5: L0 = max over the axes of (extent + 2 r1).
 double initial_box_length(const std::vector<Vec3>& positions, double radius);
 

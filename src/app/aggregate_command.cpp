@@ -75,12 +75,7 @@ void export_lammps_data(const std::string& input, const std::string& output, boo
   const Aggregate& a = file.aggregate;
   // PHYSICS §6.5: the initial compression box, centred on the aggregate's bounding box.
   const double L = initial_box_length(a.positions, a.radius);
-  Vec3 lo = a.positions[0], hi = a.positions[0];
-  for (const auto& x : a.positions) {
-    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
-    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
-  }
-  const Vec3 centre = 0.5 * (lo + hi);
+  const Vec3 centre = bounding_box_centre(a.positions);
   write_atomically(output, force, [&](const std::string& tmp) {
     std::ofstream out(tmp);
     out << fmt::format("LAMMPS data file: dustdem {} aggregate, N = {}, seed {}, material {} (units si)\n\n", a.generator,

@@ -39,12 +39,7 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
   validate(positions, bonds);
   set_up_law();
   // PHYSICS §6.5: the box is centred on the aggregate's bounding box.
-  Vec3 lo = positions[0], hi = positions[0];
-  for (const auto& x : positions) {
-    lo = {std::min(lo.x, x.x), std::min(lo.y, x.y), std::min(lo.z, x.z)};
-    hi = {std::max(hi.x, x.x), std::max(hi.y, x.y), std::max(hi.z, x.z)};
-  }
-  const Vec3 centre = 0.5 * (lo + hi);
+  const Vec3 centre = bounding_box_centre(positions);
   box_ = {cfg_.box_length > 0 ? cfg_.box_length : initial_box_length(positions, mat_.r1), cfg_.cv, mat_.tc};
   L_ = box_.L0;
   p_.resize(positions.size());
