@@ -5,12 +5,11 @@ target_link_libraries(dustdem_test_main PUBLIC doctest::doctest dustdem_core)
 function(dustdem_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE dustdem_test_main doctest::doctest dustdem_core)
-  target_compile_definitions(${name} PRIVATE DUSTDEM_SHARED_DIR="${DUSTDEM_SHARED_DIR}"
+  target_compile_definitions(${name} PRIVATE DUSTDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              DUSTDEM_BINARY="$<TARGET_FILE:dustdem>")
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
-get_filename_component(DUSTDEM_SHARED_DIR ${PROJECT_SOURCE_DIR}/../shared ABSOLUTE)
 
 dustdem_test(test_material test_material.cpp)
 dustdem_test(test_jkr test_jkr.cpp)

@@ -44,7 +44,9 @@ inline void set_velocity(Simulation& s, std::int64_t id, Vec3 v, Vec3 w = {}) {
 
 inline Vec3 vec(const mini_json::Value& v) { return {v[0].num(), v[1].num(), v[2].num()}; }
 
-inline mini_json::Value chain4() { return mini_json::read_file(std::string(DUSTDEM_SHARED_DIR) + "/testdata/chain4_elastic.json"); }
+// A copy of ../shared/testdata/chain4_elastic.json (the independent reference of PHYSICS §10.7),
+// kept in the repository so the tests do not depend on where shared/ is checked out.
+inline mini_json::Value chain4() { return mini_json::read_file(std::string(DUSTDEM_TEST_DATA) + "/chain4_elastic.json"); }
 
 // The bent 4-sphere chain of testdata/chain4_elastic.json, initial velocities and spins set.
 inline Simulation chain4_simulation(const mini_json::Value& ref, SimulationConfig cfg) {
