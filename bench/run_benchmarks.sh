@@ -1,0 +1,43 @@
+#!/usr/bin/env bash
+# Runs every benchmark and prints the figures recorded in bench/RESULTS.md (never asserts).
+#   bash bench/run_benchmarks.sh [BUILD_DIR]
+# Compressed workloads (phi ~ 0.1 and 0.3) are made once by a fast compression of a 2^14
+# aggregate and cached under bench/cache/.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+build=${1:-build}
+dustdem=$build/dustdem
+cache=bench/cache
+mkdir -p "$cache"
+echo "== $(date -u +%Y-%m-%dT%H:%MZ) $(grep -m1 'model name' /proc/cpuinfo | cut -d: -f2) x $(nproc)"
+
+echo "== JKR kernel"
+"$build/bench/bench_kernels"
+
+echo "== aggregate generation"
+for n in 16384 1048576; do
+  "$dustdem" aggregate --n $n --seed 1 -o "$cache/agg_$n.h5" --force 2>&1 | grep -E "built in"
+done
+for t in 1 2; do
+  OMP_NUM_THREADS=$t "$dustdem" aggregate --n 16384 --seed 1 -o "$cache/agg_16384_t$t.h5" --force 2>&1 | grep -E "built in" | sed "s/^/threads=$t /"
+done
+
+echo "== engine, 2^14 BCCA at the start of compression"
+for t in 1 2; do "$dustdem" bench "$cache/agg_16384.h5" --steps 3000 --threads $t; done
+
+echo "== size sweep (1 thread)"
+for k in 10 12 14 16 18; do
+  n=$((1 << k))
+  [ -f "$cache/agg_$n.h5" ] || "$dustdem" aggregate --n $n --seed 1 -o "$cache/agg_$n.h5" --force > /dev/null 2>&1
+  steps=$(( 50000000 / n + 200 ))
+  "$dustdem" bench "$cache/agg_$n.h5" --steps $steps --threads 1 --json
+done
+
+echo "== compressed workloads (cached fast compression of 2^14, C_v = 1e-4)"
+if [ ! -d "$cache/compressed/checkpoints" ]; then
+  "$dustdem" compress "$cache/agg_16384.h5" -o "$cache/compressed" --cv 1e-4 --kn 0.1 --phi-stop 0.3 \
+    --snapshot-phi 0.1,0.3 --progress-seconds 60 --force > "$cache/compressed.log" 2>&1
+fi
+for ckpt in "$cache"/compressed/checkpoints/ckpt_*.h5; do
+  for t in 1 2; do "$dustdem" bench --checkpoint "$ckpt" --steps 2000 --threads $t; done
+done
