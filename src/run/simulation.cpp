@@ -221,17 +221,34 @@ void Simulation::maybe_rebuild(bool force_resort) {
   else if (stale) rebuild(cfg_.resort_every < 0);
 }
 
-void Simulation::kick() {
+Simulation::KickSums Simulation::kick() {
   const double hm = 0.5 * dt_ / mat_.m, hi = 0.5 * dt_ / mat_.I;
   const auto n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
-  for (std::int64_t k = 0; k < n; ++k) {
-    p_.vx[k] += hm * p_.fx[k]; p_.vy[k] += hm * p_.fy[k]; p_.vz[k] += hm * p_.fz[k];
-    p_.wx[k] += hi * p_.tx[k]; p_.wy[k] += hi * p_.ty[k]; p_.wz[k] += hi * p_.tz[k];
+  const std::int64_t blocks = (n + kBlock - 1) / kBlock;
+  kick_v2_.assign(static_cast<std::size_t>(blocks), 0.0);
+  double w2max = 0;
+  // Fixed blocks: the v² sums (kinetic energy) do not depend on the thread count.
+#pragma omp parallel for schedule(static) reduction(max : w2max) if (blocks > cfg_.parallel_min / kBlock)
+  for (std::int64_t blk = 0; blk < blocks; ++blk) {
+    double v2 = 0;
+    const std::int64_t end = std::min(n, (blk + 1) * kBlock);
+#pragma omp simd reduction(+ : v2) reduction(max : w2max)
+    for (std::int64_t k = blk * kBlock; k < end; ++k) {
+      p_.vx[k] += hm * p_.fx[k]; p_.vy[k] += hm * p_.fy[k]; p_.vz[k] += hm * p_.fz[k];
+      p_.wx[k] += hi * p_.tx[k]; p_.wy[k] += hi * p_.ty[k]; p_.wz[k] += hi * p_.tz[k];
+      v2 += p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
+      const double w2 = p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k];
+      w2max = w2 > w2max ? w2 : w2max;
+    }
+    kick_v2_[blk] = v2;
   }
+  KickSums out;
+  for (double v : kick_v2_) out.v2 += v;
+  out.w2max = w2max;
+  return out;
 }
 
-void Simulation::drift_and_wrap() {
+void Simulation::drift_and_wrap(double w2max) {
   const auto n = static_cast<std::int64_t>(p_.size());
   const double dt = dt_;
   // PHYSICS §6.1: the closed form at t^{n+1}. §6.3: a particle leaving through a face
@@ -243,18 +260,43 @@ void Simulation::drift_and_wrap() {
     x += shift * L_new;
     v += shift * Ldot;
   };
-  double v2max = 0, w2max = 0, finite_probe = 0;
-#pragma omp parallel for simd schedule(static) reduction(max : v2max, w2max) reduction(+ : finite_probe) if (n > cfg_.parallel_min)
+  // Local restrict pointers: without them GCC assumes the arrays alias and will not vectorize.
+  double* __restrict x = p_.x.data();
+  double* __restrict y = p_.y.data();
+  double* __restrict z = p_.z.data();
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict vz = p_.vz.data();
+  double* __restrict qw = p_.qw.data();
+  double* __restrict qx = p_.qx.data();
+  double* __restrict qy = p_.qy.data();
+  double* __restrict qz = p_.qz.data();
+  const double* __restrict wx = p_.wx.data();
+  const double* __restrict wy = p_.wy.data();
+  const double* __restrict wz = p_.wz.data();
+  // PHYSICS §4.2 orientations: the branch-free small-angle step whenever every particle
+  // turns by less than 1e-2 rad (always, in a compression); the exact one otherwise.
+  const bool small = is_small_rotation(w2max, dt);
+  double v2max = 0, finite_probe = 0;
+#pragma omp parallel for simd schedule(static) reduction(max : v2max) reduction(+ : finite_probe) if (n > cfg_.parallel_min)
   for (std::int64_t k = 0; k < n; ++k) {
-    const double v2 = p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
-    const double w2 = p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k];
+    const double v2 = vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
     v2max = v2 > v2max ? v2 : v2max;
-    w2max = w2 > w2max ? w2 : w2max;
-    finite_probe += v2 + w2;  // NaN or inf anywhere survives the sum
-    p_.x[k] += dt * p_.vx[k]; p_.y[k] += dt * p_.vy[k]; p_.z[k] += dt * p_.vz[k];
-    wrap(p_.x[k], p_.vx[k]);
-    wrap(p_.y[k], p_.vy[k]);
-    wrap(p_.z[k], p_.vz[k]);
+    finite_probe += v2 + wx[k] + wy[k] + wz[k];  // NaN or inf anywhere survives the sum
+    x[k] += dt * vx[k]; y[k] += dt * vy[k]; z[k] += dt * vz[k];
+    wrap(x[k], vx[k]);
+    wrap(y[k], vy[k]);
+    wrap(z[k], vz[k]);
+    const Quat q0{qw[k], qx[k], qy[k], qz[k]};
+    const Quat q = small ? rotate_small(q0, {wx[k], wy[k], wz[k]}, dt) : q0;
+    qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
+  }
+  if (!small) {
+#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
+    for (std::int64_t k = 0; k < n; ++k) {
+      const Quat q = rotate_by({qw[k], qx[k], qy[k], qz[k]}, {wx[k], wy[k], wz[k]}, dt);
+      qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
+    }
   }
   if (!(v2max * dt * dt <= mat_.r1 * mat_.r1) || !std::isfinite(finite_probe)) {
     for (std::int64_t k = 0; k < n; ++k) {
@@ -262,28 +304,6 @@ void Simulation::drift_and_wrap() {
       if (!(v2 * dt * dt <= mat_.r1 * mat_.r1) || !std::isfinite(v2 + p_.wx[k] + p_.wy[k] + p_.wz[k]))
         throw std::runtime_error(fmt::format("blow-up at step {}: particle id {} has |v| dt = {:.3g} r1 (limit 1 r1) "
                                              "or a non-finite state", step_ + 1, p_.id[k], std::sqrt(v2) * dt / mat_.r1));
-    }
-  }
-  // PHYSICS §4.2 orientations.
-  if (is_small_rotation(w2max, dt)) {
-    // Local restrict pointers: without them GCC assumes the arrays alias and will not vectorize.
-    double* __restrict qw = p_.qw.data();
-    double* __restrict qx = p_.qx.data();
-    double* __restrict qy = p_.qy.data();
-    double* __restrict qz = p_.qz.data();
-    const double* __restrict wx = p_.wx.data();
-    const double* __restrict wy = p_.wy.data();
-    const double* __restrict wz = p_.wz.data();
-#pragma omp parallel for simd schedule(static) if (n > cfg_.parallel_min)
-    for (std::int64_t k = 0; k < n; ++k) {
-      const Quat q = rotate_small({qw[k], qx[k], qy[k], qz[k]}, {wx[k], wy[k], wz[k]}, dt);
-      qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
-    }
-  } else {
-#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
-    for (std::int64_t k = 0; k < n; ++k) {
-      const Quat q = rotate_by({p_.qw[k], p_.qx[k], p_.qy[k], p_.qz[k]}, {p_.wx[k], p_.wy[k], p_.wz[k]}, dt);
-      p_.qw[k] = q.w; p_.qx[k] = q.x; p_.qy[k] = q.y; p_.qz[k] = q.z;
     }
   }
   drift_bound_ += std::sqrt(v2max) * dt;
@@ -481,8 +501,9 @@ void Simulation::build_gather_index() {
 void Simulation::refresh_forces() { compute_forces(false); }
 
 void Simulation::step() {
-  { auto t = timers_.time(Phase::Kick); kick(); }                 // PHYSICS §5 step 1
-  { auto t = timers_.time(Phase::Drift); drift_and_wrap(); }      // steps 2-3
+  KickSums half;
+  { auto t = timers_.time(Phase::Kick); half = kick(); }          // PHYSICS §5 step 1
+  { auto t = timers_.time(Phase::Drift); drift_and_wrap(half.w2max); }  // steps 2-3
   {
     auto t = timers_.time(Phase::Neighbours);
     maybe_rebuild(cfg_.resort_every > 0 && (step_ + 1) % cfg_.resort_every == 0);
@@ -491,20 +512,7 @@ void Simulation::step() {
   compute_forces(true);                                           // steps 5-6
   {
     auto t = timers_.time(Phase::Kick);
-    kick();                                                       // step 7
-    const auto n = static_cast<std::int64_t>(p_.size());
-    const std::int64_t blocks = (n + kBlock - 1) / kBlock;
-    std::vector<double> ke(static_cast<std::size_t>(blocks));
-#pragma omp parallel for schedule(static) if (blocks > cfg_.parallel_min / kBlock)
-    for (std::int64_t blk = 0; blk < blocks; ++blk) {
-      double s = 0;
-      for (std::int64_t k = blk * kBlock; k < std::min(n, (blk + 1) * kBlock); ++k)
-        s += p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
-      ke[blk] = s;
-    }
-    double s = 0;
-    for (double v : ke) s += v;
-    kinetic_ = 0.5 * mat_.m * s;
+    kinetic_ = 0.5 * mat_.m * kick().v2;                          // step 7, and Σ ½ m v² at n+1
   }
   ++step_;
 }

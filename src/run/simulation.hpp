@@ -127,8 +127,12 @@ class Simulation {
   void validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const;
   void set_up_law();
   std::vector<std::vector<double>*> slot_outputs();
-  void kick();
-  void drift_and_wrap();
+  struct KickSums {
+    double v2 = 0;     // Σ |v|² after the kick
+    double w2max = 0;  // max |ω|² after the kick
+  };
+  KickSums kick();
+  void drift_and_wrap(double w2max);
   void maybe_rebuild(bool force_resort);
   void rebuild(bool resort);
   void detect_new_contacts();
@@ -164,6 +168,7 @@ class Simulation {
   StepSums sums_;
   Dissipation lost_;
   double kinetic_ = 0;
+  std::vector<double> kick_v2_;  // per-block Σ|v|² of the last kick
   PhaseTimers timers_;
 };
 
