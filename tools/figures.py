@@ -174,18 +174,18 @@ def main():
     ax.set_title("Fig. 5: coordination number")
     save(fig, out, "fig5_Z", ["phi", "Z", "Z_law"], [main_run.series["phi"], main_run.series["Z"], main_run.series["Z_law"]])
 
-    # Fig. 6: p_diff at Δ = 0.01 and 0.001 F_c.
-    tag = main_run.nearest_tag(0.25) or (main_run.snapshot_tags[-1] if main_run.snapshot_tags else None)
+    # Fig. 6 (paper appendix): p_diff at Δ = 0.01 and 0.001 F_c, at φ = 0.1, contacts with x > 0.
+    tag = main_run.nearest_tag(0.1)
     if tag:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
         cols, data = [], []
         for ax, delta in zip(axes, ("0.01", "0.001")):
-            d = read_csv(os.path.join(main_run.analysis, "pdiff_all_d%s_%s.csv" % (delta, tag)))
+            d = read_csv(os.path.join(main_run.analysis, "pdiff_pos_d%s_%s.csv" % (delta, tag)))
             ax.plot(d["F_Fc"], d["p_diff"], drawstyle="steps-mid")
             ax.set_xlabel("F / F_c")
             ax.set_ylabel("p_diff [1/F_c]")
             ax.set_xlim(-0.3, 0.3)
-            ax.set_title("Delta = %s F_c, %s" % (delta, tag))
+            ax.set_title("Delta = %s F_c, %s, x > 0" % (delta, tag))
             cols += ["F_Fc_d" + delta, "p_diff_d" + delta]
             data += [d["F_Fc"], d["p_diff"]]
         padded = max(len(c) for c in data)
