@@ -68,8 +68,9 @@ def save(fig, figdir, name, columns, data):
     print("wrote", os.path.join(figdir, name + ".png"))
 
 
-def box_snapshot(run, phi, figdir, name):
-    """Paper Fig. 1: the box (blue) and the neighbouring periodic images (grey), projected on x-y."""
+def box_snapshot(run, phi, figdir, name, slab_r1=4.0):
+    """Paper Fig. 1: a slab |z| < slab_r1 r1 through the box (blue) and the neighbouring
+    periodic boxes (grey), projected on x-y; a full projection of a dense box is a solid square."""
     if h5py is None:
         print("figures.py: h5py missing, skipping", name)
         return
@@ -80,24 +81,26 @@ def box_snapshot(run, phi, figdir, name):
         pos = f["particles/position"][...]
         L = float(f.attrs["L"])
         r1 = float(f.attrs["r1"])
-    fig, ax = plt.subplots(figsize=(6, 6))
-    xs, ys = pos[:, 0] / r1, pos[:, 1] / r1
-    size = (72.0 * 5.5 / (3 * L / r1)) ** 2 * 4  # marker area ~ a sphere of radius r1 in a 3L-wide plot
+    keep = abs(pos[:, 2]) < slab_r1 * r1
+    xs, ys, zs = pos[keep, 0] / r1, pos[keep, 1] / r1, pos[keep, 2] / r1
+    h = L / r1 / 2
+    fig, ax = plt.subplots(figsize=(6.5, 6.5))
+    # marker area (points²) of a circle of radius r1 on this axis
+    pts_per_r1 = 0.8 * 6.5 * 72.0 / (6 * h)
+    size = math.pi * pts_per_r1 ** 2
     for i in (-1, 0, 1):
         for j in (-1, 0, 1):
-            if i == 0 and j == 0:
-                continue
-            ax.scatter(xs + i * L / r1, ys + j * L / r1, s=size, c="0.7", linewidths=0)
+            if i or j:
+                ax.scatter(xs + 2 * i * h, ys + 2 * j * h, s=size, c="0.72", linewidths=0)
     ax.scatter(xs, ys, s=size, c="tab:blue", linewidths=0)
-    h = L / r1 / 2
     ax.plot([-h, h, h, -h, -h], [-h, -h, h, h, -h], "k-", lw=1)
     ax.set_xlim(-3 * h, 3 * h)
     ax.set_ylim(-3 * h, 3 * h)
     ax.set_aspect("equal")
     ax.set_xlabel("x / r1")
     ax.set_ylabel("y / r1")
-    ax.set_title("%s, phi = %s (box: blue, neighbouring boxes: grey)" % (run.label, tag[4:]))
-    save(fig, figdir, name, ["x_r1", "y_r1", "z_r1"], [xs, ys, pos[:, 2] / r1])
+    ax.set_title("%s, phi = %s\nslab |z| < %g r1; box blue, neighbouring boxes grey" % (run.label, tag[4:], slab_r1), fontsize=10)
+    save(fig, figdir, name, ["x_r1", "y_r1", "z_r1"], [xs, ys, zs])
 
 
 def main():

@@ -31,7 +31,7 @@ def main():
         print("|---|---|---|---|---|---|---|---|")
         top = max(r["phi"] for r in series)
         for phi in PHIS:
-            if phi > top * 1.001:
+            if phi > top * 1.01:
                 continue
             r = min(series, key=lambda s: abs(s["phi"] - phi))
             s = min(snaps, key=lambda s: abs(s["phi"] - phi)) if snaps else None

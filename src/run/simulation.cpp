@@ -225,26 +225,41 @@ Simulation::KickSums Simulation::kick() {
   const double hm = 0.5 * dt_ / mat_.m, hi = 0.5 * dt_ / mat_.I;
   const auto n = static_cast<std::int64_t>(p_.size());
   const std::int64_t blocks = (n + kBlock - 1) / kBlock;
-  kick_v2_.assign(static_cast<std::size_t>(blocks), 0.0);
-  double w2max = 0;
+  kick_v2_.resize(static_cast<std::size_t>(blocks));
+  kick_w2_.resize(static_cast<std::size_t>(blocks));
+  double* __restrict vx = p_.vx.data();
+  double* __restrict vy = p_.vy.data();
+  double* __restrict vz = p_.vz.data();
+  double* __restrict wx = p_.wx.data();
+  double* __restrict wy = p_.wy.data();
+  double* __restrict wz = p_.wz.data();
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fy = p_.fy.data();
+  const double* __restrict fz = p_.fz.data();
+  const double* __restrict tx = p_.tx.data();
+  const double* __restrict ty = p_.ty.data();
+  const double* __restrict tz = p_.tz.data();
   // Fixed blocks: the v² sums (kinetic energy) do not depend on the thread count.
-#pragma omp parallel for schedule(static) reduction(max : w2max) if (blocks > cfg_.parallel_min / kBlock)
+#pragma omp parallel for schedule(static) if (blocks > cfg_.parallel_min / kBlock)
   for (std::int64_t blk = 0; blk < blocks; ++blk) {
-    double v2 = 0;
+    double v2 = 0, w2max = 0;
     const std::int64_t end = std::min(n, (blk + 1) * kBlock);
 #pragma omp simd reduction(+ : v2) reduction(max : w2max)
     for (std::int64_t k = blk * kBlock; k < end; ++k) {
-      p_.vx[k] += hm * p_.fx[k]; p_.vy[k] += hm * p_.fy[k]; p_.vz[k] += hm * p_.fz[k];
-      p_.wx[k] += hi * p_.tx[k]; p_.wy[k] += hi * p_.ty[k]; p_.wz[k] += hi * p_.tz[k];
-      v2 += p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k];
-      const double w2 = p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k];
+      vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];
+      wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
+      v2 += vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
+      const double w2 = wx[k] * wx[k] + wy[k] * wy[k] + wz[k] * wz[k];
       w2max = w2 > w2max ? w2 : w2max;
     }
     kick_v2_[blk] = v2;
+    kick_w2_[blk] = w2max;
   }
   KickSums out;
-  for (double v : kick_v2_) out.v2 += v;
-  out.w2max = w2max;
+  for (std::size_t b = 0; b < kick_v2_.size(); ++b) {
+    out.v2 += kick_v2_[b];
+    out.w2max = std::max(out.w2max, kick_w2_[b]);
+  }
   return out;
 }
 

@@ -168,7 +168,7 @@ class Simulation {
   StepSums sums_;
   Dissipation lost_;
   double kinetic_ = 0;
-  std::vector<double> kick_v2_;  // per-block Σ|v|² of the last kick
+  std::vector<double> kick_v2_, kick_w2_;  // per-block Σ|v|² and max |ω|² of the last kick
   PhaseTimers timers_;
 };
 
