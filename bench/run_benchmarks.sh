@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs every benchmark and prints the figures recorded in bench/RESULTS.md (never asserts).
 #   bash bench/run_benchmarks.sh [BUILD_DIR]
-# Compressed workloads (phi ~ 0.1 and 0.3) are made once by a fast compression of a 2^14
-# aggregate and cached under bench/cache/.
+# Compressed workloads (phi ~ 0.1 and 0.3) are made once by a fast compression (C_v = 1e-5)
+# of a 2^12 aggregate and cached under bench/cache/ (a faster C_v, e.g. 1e-4, shock-compresses
+# the aggregate to <Z> = 2.5 by phi = 0.01: not a representative state).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 build=${1:-build}
@@ -33,9 +34,9 @@ for k in 10 12 14 16 18; do
   "$dustdem" bench "$cache/agg_$n.h5" --steps $steps --threads 1 --json
 done
 
-echo "== compressed workloads (cached fast compression of 2^14, C_v = 1e-4)"
+echo "== compressed workloads (cached fast compression of 2^12, C_v = 1e-5)"
 if [ ! -d "$cache/compressed/checkpoints" ]; then
-  "$dustdem" compress "$cache/agg_16384.h5" -o "$cache/compressed" --cv 1e-4 --kn 0.1 --phi-stop 0.3 \
+  "$dustdem" compress "$cache/agg_4096.h5" -o "$cache/compressed" --cv 1e-5 --kn 0.1 --phi-stop 0.3 \
     --snapshot-phi 0.1,0.3 --progress-seconds 60 --force > "$cache/compressed.log" 2>&1
 fi
 for ckpt in "$cache"/compressed/checkpoints/ckpt_*.h5; do
