@@ -29,7 +29,7 @@ struct SimulationConfig {
   bool inelastic = true;       // PHYSICS §4.5 limits (off only in conservation tests)
   bool springs = true;         // rolling, sliding, twisting springs (off only in normal-force tests)
   // Loops over fewer items run on one thread (waking threads costs more than it saves).
-  std::int64_t parallel_min = 4096;
+  std::int64_t parallel_min = 2048;
 };
 
 // Maximum stable Δt/t_c (PHYSICS §5): leapfrog needs ω_max Δt < 2 with ω_max = 1.7 (7 k_s/m)^{1/2}.
