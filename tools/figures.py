@@ -68,6 +68,29 @@ def save(fig, figdir, name, columns, data):
     print("wrote", os.path.join(figdir, name + ".png"))
 
 
+def padded(columns):
+    """Columns of unequal length as equal-length CSV columns (NaN-padded)."""
+    n = max((len(c) for c in columns), default=0)
+    return [list(c) + [math.nan] * (n - len(c)) for c in columns]
+
+
+def fcum_figure(curves, title, figdir, name):
+    """Cumulative force distributions; curves = [(label, csv path, line style)]."""
+    fig, ax = plt.subplots(figsize=(6, 4.5))
+    cols, data = [], []
+    for label, path, style in curves:
+        d = read_csv(path)
+        ax.step(d["F_Fc"], d["f_cum_at_or_below"], style, where="post", label=label)
+        cols += ["F_Fc " + label, "f_cum " + label]
+        data += [d["F_Fc"], d["f_cum_at_or_below"]]
+    ax.set_xlabel("F / F_c")
+    ax.set_ylabel("f_cum(< F)")
+    ax.set_xlim(-0.2, 0.2)
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    save(fig, figdir, name, cols, padded(data))
+
+
 def box_snapshot(run, phi, figdir, name, slab_r1=4.0):
     """Paper Fig. 1: a slab |z| < slab_r1 r1 through the box (blue) and the neighbouring
     periodic boxes (grey), projected on x-y; a full projection of a dense box is a solid square."""
@@ -117,24 +140,13 @@ def main():
         box_snapshot(main_run, phi, out, name)
 
     # Fig. 2: cumulative force distributions at φ = 0.1 and 0.25 (all contacts and x > 0).
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    cols, data = [], []
+    curves = []
     for phi in (0.1, 0.25):
         tag = main_run.nearest_tag(phi)
-        if tag is None:
-            continue
-        for subset, style in (("all", "-"), ("pos", "--")):
-            d = read_csv(os.path.join(main_run.analysis, "fcum_%s_%s.csv" % (subset, tag)))
-            ax.step(d["F_Fc"], d["f_cum_at_or_below"], style, where="post", label="%s, %s" % (tag, "all" if subset == "all" else "x > 0"))
-            cols += ["F_Fc_%s_%s" % (subset, tag), "f_cum_%s_%s" % (subset, tag)]
-            data += [d["F_Fc"], d["f_cum_at_or_below"]]
-    ax.set_xlabel("F / F_c")
-    ax.set_ylabel("f_cum(< F)")
-    ax.set_xlim(-0.2, 0.2)
-    ax.legend(fontsize=8)
-    ax.set_title("Fig. 2: cumulative distribution of contact forces")
-    padded = max((len(c) for c in data), default=0)
-    save(fig, out, "fig2_fcum", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+        if tag is not None:
+            for subset, style, what in (("all", "-", "all"), ("pos", "--", "x > 0")):
+                curves.append(("%s, %s" % (tag, what), os.path.join(main_run.analysis, "fcum_%s_%s.csv" % (subset, tag)), style))
+    fcum_figure(curves, "Fig. 2: cumulative distribution of contact forces", out, "fig2_fcum")
 
     # Fig. 3: ⟨F⟩(φ).
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -161,8 +173,7 @@ def main():
     ax.set_ylabel("g = <F> / (pi r1^2 P)")
     ax.legend(fontsize=7)
     ax.set_title("Fig. 4: normalized mean force")
-    padded = max((len(c) for c in data), default=0)
-    save(fig, out, "fig4_g", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+    save(fig, out, "fig4_g", cols, padded(data))
 
     # Fig. 5: <Z>(φ) with 2 + 9.38 φ^1.62.
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -191,27 +202,12 @@ def main():
             ax.set_title("Delta = %s F_c, %s, x > 0" % (delta, tag))
             cols += ["F_Fc_d" + delta, "p_diff_d" + delta]
             data += [d["F_Fc"], d["p_diff"]]
-        padded = max(len(c) for c in data)
-        save(fig, out, "fig6_pdiff", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+        save(fig, out, "fig6_pdiff", cols, padded(data))
 
     # Fig. 7: f_cum of every run at φ = 0.25.
-    fig, ax = plt.subplots(figsize=(6, 4.5))
-    cols, data = [], []
-    for r in runs:
-        t = r.nearest_tag(0.25)
-        if t is None:
-            continue
-        d = read_csv(os.path.join(r.analysis, "fcum_all_%s.csv" % t))
-        ax.step(d["F_Fc"], d["f_cum_at_or_below"], where="post", label="%s, %s" % (r.label, t))
-        cols += ["F_Fc_" + r.label, "f_cum_" + r.label]
-        data += [d["F_Fc"], d["f_cum_at_or_below"]]
-    ax.set_xlabel("F / F_c")
-    ax.set_ylabel("f_cum(< F)")
-    ax.set_xlim(-0.2, 0.2)
-    ax.legend(fontsize=8)
-    ax.set_title("Fig. 7: cumulative distributions of several runs")
-    padded = max((len(c) for c in data), default=0)
-    save(fig, out, "fig7_fcum_runs", cols, [list(c) + [math.nan] * (padded - len(c)) for c in data])
+    curves = [("%s, %s" % (r.label, r.nearest_tag(0.25)), os.path.join(r.analysis, "fcum_all_%s.csv" % r.nearest_tag(0.25)), "-")
+              for r in runs if r.nearest_tag(0.25) is not None]
+    fcum_figure(curves, "Fig. 7: cumulative distributions of several runs", out, "fig7_fcum_runs")
 
     # P(φ) and its parts.
     fig, ax = plt.subplots(figsize=(6, 4.5))
