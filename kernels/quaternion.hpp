@@ -20,20 +20,21 @@ inline Quat normalized(Quat q) {
   return {q.w * s, q.x * s, q.y * s, q.z * s};
 }
 
-// Rotation by a small angle (half-angle² h2 = ¼|ω|²dt² < 1e-4, i.e. every step of a
-// compression): sin and cos from their series, exact to double precision there (next terms
-// < 1e-22), and the renormalization as one Newton step for 1/|q| (|q| − 1 is round-off).
+// Rotation by a small angle (half-angle² h2 = ¼|ω|²dt² < 1e-2, i.e. |ω|dt < 0.2 rad: every
+// step of a compression, even for rattling particles): sin and cos from their series, exact
+// to double precision there (first omitted terms x¹⁰/10! < 3e-17 and x¹⁰/11! < 3e-18 at
+// x = 0.1), and the renormalization as one Newton step for 1/|q| (|q| − 1 is round-off).
 // Branch-free, so particle loops vectorize.
 [[gnu::always_inline]] inline Quat rotate_small(Quat q, Vec3 omega, double dt) {
   const double h2 = 0.25 * dot(omega, omega) * dt * dt;
   const double c = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0)));
-  const double s_over_w = 0.5 * dt * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0)));
+  const double s_over_w = 0.5 * dt * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0))));
   const Quat r = multiply({c, omega.x * s_over_w, omega.y * s_over_w, omega.z * s_over_w}, q);
   const double f = 1.5 - 0.5 * (r.w * r.w + r.x * r.x + r.y * r.y + r.z * r.z);
   return {r.w * f, r.x * f, r.y * f, r.z * f};
 }
 
-inline bool is_small_rotation(double omega2, double dt) { return 0.25 * omega2 * dt * dt < 1e-4; }
+inline bool is_small_rotation(double omega2, double dt) { return 0.25 * omega2 * dt * dt < 1e-2; }
 
 // PHYSICS §4.2: rotate q by the lab angular velocity ω over dt (exact axis-angle step).
 inline Quat rotate_by(Quat q, Vec3 omega, double dt) {

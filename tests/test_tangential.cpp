@@ -173,3 +173,22 @@ TEST_CASE("damping force opposes the relative normal velocity (§3)") {
   CHECK(damping::normal_force(c, +1.0) == doctest::Approx(-c));  // separating → attractive
   CHECK(damping::normal_force(c, -2.0) == doctest::Approx(2 * c));
 }
+
+TEST_CASE("small-angle quaternion step equals the exact axis-angle rotation up to its limit") {
+  const Vec3 axis = normalized(Vec3{0.3, -0.7, 0.2});
+  for (double theta : {1e-6, 1e-3, 0.05, 0.1, 0.199}) {
+    CAPTURE(theta);
+    const double dt = 1.0;
+    const Vec3 w = theta * axis;
+    REQUIRE(is_small_rotation(dot(w, w), dt));
+    const Quat q0 = normalized(Quat{0.9, 0.1, -0.3, 0.2});
+    const Quat a = rotate_small(q0, w, dt);
+    const double half = 0.5 * theta, s = std::sin(half);
+    const Quat b = normalized(multiply({std::cos(half), axis.x * s, axis.y * s, axis.z * s}, q0));
+    CHECK(std::fabs(a.w - b.w) < 4e-16);
+    CHECK(std::fabs(a.x - b.x) < 4e-16);
+    CHECK(std::fabs(a.y - b.y) < 4e-16);
+    CHECK(std::fabs(a.z - b.z) < 4e-16);
+  }
+  CHECK_FALSE(is_small_rotation(0.21 * 0.21, 1.0));
+}

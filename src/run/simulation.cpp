@@ -18,7 +18,7 @@ namespace {
 
 // Fixed-size blocks for deterministic reductions: each block is summed in order by one
 // thread, then the blocks in order, so sums do not depend on the thread count.
-constexpr std::int64_t kBlock = 1024;
+constexpr std::int64_t kBlock = 256;
 
 Vec3 load(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z, std::size_t k) {
   return {x[k], y[k], z[k]};
