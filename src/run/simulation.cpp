@@ -290,7 +290,7 @@ void Simulation::drift_and_wrap(double w2max) {
   const double* __restrict wy = p_.wy.data();
   const double* __restrict wz = p_.wz.data();
   // PHYSICS §4.2 orientations: the branch-free small-angle step whenever every particle
-  // turns by less than 1e-2 rad (always, in a compression); the exact one otherwise.
+  // turns by less than 0.2 rad per step (always, in a compression); the exact one otherwise.
   const bool small = is_small_rotation(w2max, dt);
   double v2max = 0, finite_probe = 0;
 #pragma omp parallel for simd schedule(static) reduction(max : v2max) reduction(+ : finite_probe) if (n > cfg_.parallel_min)
