@@ -9,7 +9,7 @@ namespace dustdem {
 enum class Phase { Kick, Drift, Neighbours, Contacts, Forces, Gather, Observers, Count };
 
 inline constexpr std::array<std::string_view, static_cast<int>(Phase::Count)> kPhaseNames = {
-    "kick", "drift+wrap", "neighbour rebuild", "contact detection", "contact forces", "gather", "observers"};
+    "second kick", "kick+drift+wrap", "neighbour rebuild", "contact detection", "contact forces", "gather", "observers"};
 
 class PhaseTimers {
  public:

@@ -53,6 +53,7 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
   for (const auto& b : bonds) create_contact(static_cast<std::int32_t>(b.i), static_cast<std::int32_t>(b.j));
   rebuild(cfg_.resort_every != 0);
   compute_forces(false);
+  omega2_max_ = max_omega2();
 }
 
 void Simulation::set_up_law() {
@@ -103,6 +104,9 @@ Simulation::Simulation(const SimulationConfig& config, EngineState st) : cfg_(co
   sums_ = st.sums;
   lost_ = st.lost;
   gather_stale_ = true;
+  omega2_max_ = max_omega2();
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    torque2_max_ = std::max(torque2_max_, p_.tx[k] * p_.tx[k] + p_.ty[k] * p_.ty[k] + p_.tz[k] * p_.tz[k]);
 }
 
 EngineState Simulation::export_state() const {
@@ -263,9 +267,16 @@ Simulation::KickSums Simulation::kick() {
   return out;
 }
 
-void Simulation::drift_and_wrap(double w2max) {
+double Simulation::max_omega2() const {
+  double w2max = 0;
+  for (std::size_t k = 0; k < p_.size(); ++k)
+    w2max = std::max(w2max, p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k]);
+  return w2max;
+}
+
+void Simulation::kick_and_drift() {
   const auto n = static_cast<std::int64_t>(p_.size());
-  const double dt = dt_;
+  const double dt = dt_, hm = 0.5 * dt_ / mat_.m, hi = 0.5 * dt_ / mat_.I;
   // PHYSICS §6.1: the closed form at t^{n+1}. §6.3: a particle leaving through a face
   // re-enters as its image, velocity converted. It moves < r1 per step (checked below), so
   // one shift per axis suffices; written branch-free so the loop vectorizes.
@@ -282,24 +293,35 @@ void Simulation::drift_and_wrap(double w2max) {
   double* __restrict vx = p_.vx.data();
   double* __restrict vy = p_.vy.data();
   double* __restrict vz = p_.vz.data();
+  double* __restrict wx = p_.wx.data();
+  double* __restrict wy = p_.wy.data();
+  double* __restrict wz = p_.wz.data();
   double* __restrict qw = p_.qw.data();
   double* __restrict qx = p_.qx.data();
   double* __restrict qy = p_.qy.data();
   double* __restrict qz = p_.qz.data();
-  const double* __restrict wx = p_.wx.data();
-  const double* __restrict wy = p_.wy.data();
-  const double* __restrict wz = p_.wz.data();
-  // PHYSICS §4.2 orientations: the branch-free small-angle step whenever every particle
-  // turns by less than 0.2 rad per step (always, in a compression); the exact one otherwise.
-  const bool small = is_small_rotation(w2max, dt);
+  const double* __restrict fx = p_.fx.data();
+  const double* __restrict fy = p_.fy.data();
+  const double* __restrict fz = p_.fz.data();
+  const double* __restrict tx = p_.tx.data();
+  const double* __restrict ty = p_.ty.data();
+  const double* __restrict tz = p_.tz.data();
+  // PHYSICS §4.2 orientations: the branch-free small-angle step when no particle can turn by
+  // 0.2 rad or more in this step, bounded by |ω^{n+1/2}| ≤ max|ω^n| + Δt max|T|/(2I); the exact
+  // step otherwise. Both give identical results for small angles, so the choice (a bound, made
+  // before the loop so the loop has one path) changes only the speed.
+  const double w_bound = std::sqrt(omega2_max_) + hi * std::sqrt(torque2_max_);
+  const bool small = is_small_rotation(w_bound * w_bound, dt);
   double v2max = 0, finite_probe = 0;
 #pragma omp parallel for simd schedule(static) reduction(max : v2max) reduction(+ : finite_probe) if (n > cfg_.parallel_min)
   for (std::int64_t k = 0; k < n; ++k) {
+    vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];  // PHYSICS §5 step 1
+    wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
     const double v2 = vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
     v2max = v2 > v2max ? v2 : v2max;
     finite_probe += v2 + wx[k] + wy[k] + wz[k];  // NaN or inf anywhere survives the sum
-    x[k] += dt * vx[k]; y[k] += dt * vy[k]; z[k] += dt * vz[k];
-    wrap(x[k], vx[k]);
+    x[k] += dt * vx[k]; y[k] += dt * vy[k]; z[k] += dt * vz[k];  // step 2
+    wrap(x[k], vx[k]);                                             // step 3
     wrap(y[k], vy[k]);
     wrap(z[k], vz[k]);
     const Quat q0{qw[k], qx[k], qy[k], qz[k]};
@@ -451,7 +473,8 @@ void Simulation::compute_forces(bool advance_state) {
   auto timer = timers_.time(Phase::Gather);
   if (gather_stale_) build_gather_index();
   const auto n = static_cast<std::int64_t>(p_.size());
-#pragma omp parallel for schedule(static) if (n > cfg_.parallel_min)
+  double t2max = 0;
+#pragma omp parallel for schedule(static) reduction(max : t2max) if (n > cfg_.parallel_min)
   for (std::int64_t k = 0; k < n; ++k) {
     Vec3 f, t;
     for (std::int64_t e = gather_start_[k]; e < gather_start_[k + 1]; ++e) {
@@ -466,7 +489,9 @@ void Simulation::compute_forces(bool advance_state) {
     }
     store(p_.fx, p_.fy, p_.fz, k, f);
     store(p_.tx, p_.ty, p_.tz, k, t);
+    t2max = std::max(t2max, dot(t, t));
   }
+  torque2_max_ = t2max;
 }
 
 void Simulation::remove_broken_contacts() {
@@ -513,12 +538,13 @@ void Simulation::build_gather_index() {
   gather_stale_ = false;
 }
 
-void Simulation::refresh_forces() { compute_forces(false); }
+void Simulation::refresh_forces() {
+  compute_forces(false);
+  omega2_max_ = max_omega2();
+}
 
 void Simulation::step() {
-  KickSums half;
-  { auto t = timers_.time(Phase::Kick); half = kick(); }          // PHYSICS §5 step 1
-  { auto t = timers_.time(Phase::Drift); drift_and_wrap(half.w2max); }  // steps 2-3
+  { auto t = timers_.time(Phase::Drift); kick_and_drift(); }      // PHYSICS §5 steps 1-3
   {
     auto t = timers_.time(Phase::Neighbours);
     maybe_rebuild(cfg_.resort_every > 0 && (step_ + 1) % cfg_.resort_every == 0);
@@ -527,7 +553,9 @@ void Simulation::step() {
   compute_forces(true);                                           // steps 5-6
   {
     auto t = timers_.time(Phase::Kick);
-    kinetic_ = 0.5 * mat_.m * kick().v2;                          // step 7, and Σ ½ m v² at n+1
+    const KickSums sums = kick();                                 // step 7
+    kinetic_ = 0.5 * mat_.m * sums.v2;                            // Σ ½ m v² at n+1
+    omega2_max_ = sums.w2max;
   }
   ++step_;
 }

@@ -132,7 +132,8 @@ class Simulation {
     double w2max = 0;  // max |ω|² after the kick
   };
   KickSums kick();
-  void drift_and_wrap(double w2max);
+  void kick_and_drift();
+  double max_omega2() const;
   void maybe_rebuild(bool force_resort);
   void rebuild(bool resort);
   void detect_new_contacts();
@@ -169,6 +170,8 @@ class Simulation {
   Dissipation lost_;
   double kinetic_ = 0;
   std::vector<double> kick_v2_, kick_w2_;  // per-block Σ|v|² and max |ω|² of the last kick
+  double omega2_max_ = 0;   // max |ω|² at the last integer step
+  double torque2_max_ = 0;  // max |T|² of the last force evaluation
   PhaseTimers timers_;
 };
 
