@@ -13,7 +13,7 @@ namespace dustdem {
 struct ContactLaw {
   double two_r1 = 0;        // contact forms at d ≤ 2r1
   double inv_delta0 = 0;    // x = (2r1 − d)/δ0
-  double Fc = 0, Fc_delta0 = 0;
+  double Fc = 0;
   double damping = 0;       // k_n m / t_c [kg/s]
   double dt = 0;
   tangential::Params springs;

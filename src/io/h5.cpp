@@ -112,17 +112,11 @@ void File::write(const std::string& name, const std::vector<double>& data, std::
 void File::write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const {
   write_raw(*this, name, H5T_NATIVE_INT64, data.data(), data.size() / cols, cols);
 }
-void File::write(const std::string& name, const std::vector<std::uint8_t>& data) const {
-  write_raw(*this, name, H5T_NATIVE_UINT8, data.data(), data.size(), 1);
-}
 std::vector<double> File::read_doubles(const std::string& name, std::size_t cols, std::size_t* rows) const {
   return read_raw<double>(*this, name, H5T_NATIVE_DOUBLE, cols, rows);
 }
 std::vector<std::int64_t> File::read_int64s(const std::string& name, std::size_t cols, std::size_t* rows) const {
   return read_raw<std::int64_t>(*this, name, H5T_NATIVE_INT64, cols, rows);
-}
-std::vector<std::uint8_t> File::read_bytes(const std::string& name) const {
-  return read_raw<std::uint8_t>(*this, name, H5T_NATIVE_UINT8, 1, nullptr);
 }
 
 void File::set(const std::string& key, double v, const std::string& on) const { set_attr(*this, key, on, H5T_NATIVE_DOUBLE, &v); }

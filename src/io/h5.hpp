@@ -40,11 +40,9 @@ class File {
 
   void write(const std::string& name, const std::vector<double>& data, std::size_t cols) const;
   void write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const;
-  void write(const std::string& name, const std::vector<std::uint8_t>& data) const;
   // Reads a 2-D (or, with cols = 1, 1-D) dataset; checks the column count.
   std::vector<double> read_doubles(const std::string& name, std::size_t cols, std::size_t* rows = nullptr) const;
   std::vector<std::int64_t> read_int64s(const std::string& name, std::size_t cols, std::size_t* rows = nullptr) const;
-  std::vector<std::uint8_t> read_bytes(const std::string& name) const;
 
   // Attributes on the root group ("/") or on a named object.
   void set(const std::string& key, double v, const std::string& on = "/") const;

@@ -23,7 +23,6 @@ struct BlockSums {  // partial sums of the block in progress (checkpointed)
   std::int64_t samples = 0;
   double P_jkr = 0, P_damp = 0, P_kin = 0, Z = 0, n_contacts = 0, F_mean = 0, F_mean_pos = 0, n_pos = 0;
   double t_first = 0, t_last = 0;
-  static constexpr int kFields = 12;
   std::vector<double> pack() const;
   static BlockSums unpack(const std::vector<double>& v);
 };

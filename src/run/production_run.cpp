@@ -181,7 +181,6 @@ class Run {
       std::fprintf(stderr, "[%s%s] %5.1f %%\r", std::string(static_cast<std::size_t>(filled), '#').c_str(),
                    std::string(static_cast<std::size_t>(40 - filled), ' ').c_str(), 100 * frac);
     }
-    (void)phi0;
   }
 
   void summary(std::chrono::steady_clock::time_point t0, std::int64_t first_step) {

@@ -34,6 +34,21 @@ double stable_dt_limit_tc(const Material& m) {
   return 2.0 / (omega_max * m.tc);
 }
 
+Quat Simulation::orientation(std::int32_t k) const { return {p_.qw[k], p_.qx[k], p_.qy[k], p_.qz[k]}; }
+
+Vec3 Simulation::separation(std::int32_t a, std::int32_t b) const {
+  // PHYSICS §6.4: r_ab = x_a − x_b − L s_ab, s_ab = round((x_a − x_b)/L).
+  const double inv_L = 1.0 / L_;
+  const Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
+  return r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
+}
+
+Simulation::SlotGeometry Simulation::slot_geometry(std::size_t k) const {
+  const std::int32_t a = c_.a[k], b = c_.b[k];
+  return {separation(a, b), rotate_vector(orientation(a), load(c_.bax, c_.bay, c_.baz, k)),
+          rotate_vector(orientation(b), load(c_.bbx, c_.bby, c_.bbz, k))};
+}
+
 Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& positions, const std::vector<Bond>& bonds)
     : cfg_(config), mat_(config.material) {
   validate(positions, bonds);
@@ -61,7 +76,6 @@ void Simulation::set_up_law() {
   law_.two_r1 = 2 * mat_.r1;
   law_.inv_delta0 = 1.0 / mat_.delta0;
   law_.Fc = mat_.Fc;
-  law_.Fc_delta0 = mat_.Fc * mat_.delta0;
   law_.damping = cfg_.kn * mat_.m / mat_.tc;  // PHYSICS §3
   law_.dt = dt_;
   law_.springs = mat_.tangential_params();
@@ -179,17 +193,15 @@ double Simulation::filling_factor() const {
   return 4.0 * std::numbers::pi * mat_.r1 * mat_.r1 * mat_.r1 * static_cast<double>(p_.size()) / (3.0 * L_ * L_ * L_);
 }
 
-void Simulation::create_contact(std::int32_t ia, std::int32_t ib) {
+double Simulation::create_contact(std::int32_t ia, std::int32_t ib) {
   if (p_.id[ia] > p_.id[ib]) std::swap(ia, ib);  // slot end a holds the smaller id
-  const double inv_L = 1.0 / L_;
-  Vec3 r = load(p_.x, p_.y, p_.z, ia) - load(p_.x, p_.y, p_.z, ib);
-  r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
+  const Vec3 r = separation(ia, ib);
   const Vec3 n_c = normalized(r);
-  const Mat3 ra = rotation_matrix({p_.qw[ia], p_.qx[ia], p_.qy[ia], p_.qz[ia]});
-  const Mat3 rb = rotation_matrix({p_.qw[ib], p_.qx[ib], p_.qy[ib], p_.qz[ib]});
   // PHYSICS §4.1: n_a = −n_c, n_b = +n_c, frozen in the body frames; φ = 0; n_prev = n_c.
-  c_.insert(pair_key(p_.id[ia], p_.id[ib]), ia, ib, apply_transpose(ra, -n_c), apply_transpose(rb, n_c), 0.0, n_c);
+  c_.insert(pair_key(p_.id[ia], p_.id[ib]), ia, ib, rotate_vector_inverse(orientation(ia), -n_c),
+            rotate_vector_inverse(orientation(ib), n_c), 0.0, n_c);
   gather_stale_ = true;
+  return (2 * mat_.r1 - norm(r)) / mat_.delta0;
 }
 
 void Simulation::rebuild(bool resort) {
@@ -371,12 +383,8 @@ void Simulation::detect_new_contacts() {
   std::sort(formed.begin(), formed.end());
   for (auto k : formed) {
     const auto [a, b] = candidates_[k];
-    create_contact(a, b);
+    const double x = create_contact(a, b);
     // Snap-in: the potential jumps from 0 to U_N(x) (PHYSICS §2, §10.7 ledger).
-    const double inv_L2 = 1.0 / L_;
-    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
-    r = r - L_ * Vec3{image_shift(r.x, inv_L2), image_shift(r.y, inv_L2), image_shift(r.z, inv_L2)};
-    const double x = (2 * mat_.r1 - norm(r)) / mat_.delta0;
     lost_.snap_in -= jkr::potential_of_y(table_->y(x)) * mat_.Fc * mat_.delta0;
   }
   for (auto it = formed.rbegin(); it != formed.rend(); ++it) {
@@ -417,8 +425,8 @@ void Simulation::compute_forces(bool advance_state) {
                         Vec3{p_.vx[a] - p_.vx[b], p_.vy[a] - p_.vy[b], p_.vz[a] - p_.vz[b]} - Ldot * shift,  // PHYSICS §6.4
                         {p_.wx[a], p_.wy[a], p_.wz[a]},
                         {p_.wx[b], p_.wy[b], p_.wz[b]},
-                        {p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]},
-                        {p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]}};
+                        orientation(a),
+                        orientation(b)};
         ContactState st{load(c_.bax, c_.bay, c_.baz, k), load(c_.bbx, c_.bby, c_.bbz, k), c_.phi[k], load(c_.npx, c_.npy, c_.npz, k)};
         const ContactOutput o = evaluate_contact(law, in, st);
         out_d_[k] = o.d;
@@ -500,12 +508,8 @@ void Simulation::remove_broken_contacts() {
     if (!out_broken_[k]) continue;
     const std::int32_t a = c_.a[k], b = c_.b[k];
     // PHYSICS §2: U_N(x_break) and the spring energies are dissipated with the contact.
-    const Vec3 n_a = rotate_vector({p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]}, load(c_.bax, c_.bay, c_.baz, k));
-    const Vec3 n_b = rotate_vector({p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]}, load(c_.bbx, c_.bby, c_.bbz, k));
-    const double inv_L = 1.0 / L_;
-    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
-    r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
-    const Vec3 n_c = normalized(r);
+    const SlotGeometry g = slot_geometry(static_cast<std::size_t>(k));
+    const Vec3 n_a = g.n_a, n_b = g.n_b, n_c = normalized(g.r);
     lost_.breaking += jkr::potential_of_y(jkr::y_break) * mat_.Fc * mat_.delta0 +
                       tangential::rolling_energy(sp, tangential::rolling_displacement(sp, n_a, n_b)) +
                       tangential::sliding_energy(sp, tangential::sliding_displacement(sp, n_a, n_b, n_c)) +
@@ -571,19 +575,12 @@ Energies Simulation::energies() const {
     e.kinetic += 0.5 * mat_.m * (p_.vx[k] * p_.vx[k] + p_.vy[k] * p_.vy[k] + p_.vz[k] * p_.vz[k]);
     e.rotational += 0.5 * mat_.I * (p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k]);
   }
-  const double inv_L = 1.0 / L_;
   for (std::size_t k = 0; k < c_.size(); ++k) {
-    const std::int32_t a = c_.a[k], b = c_.b[k];
-    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
-    r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
-    const double d = norm(r);
-    const Vec3 n_c = (1.0 / d) * r;
+    const SlotGeometry g = slot_geometry(k);
+    const double d = norm(g.r);
     e.normal += jkr::potential_of_y(table_->y((2 * mat_.r1 - d) / mat_.delta0)) * mat_.Fc * mat_.delta0;
-    const Mat3 ra = rotation_matrix({p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]});
-    const Mat3 rb = rotation_matrix({p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]});
-    const Vec3 n_a = apply(ra, load(c_.bax, c_.bay, c_.baz, k)), n_b = apply(rb, load(c_.bbx, c_.bby, c_.bbz, k));
-    e.roll += tangential::rolling_energy(sp, tangential::rolling_displacement(sp, n_a, n_b));
-    e.slide += tangential::sliding_energy(sp, tangential::sliding_displacement(sp, n_a, n_b, n_c));
+    e.roll += tangential::rolling_energy(sp, tangential::rolling_displacement(sp, g.n_a, g.n_b));
+    e.slide += tangential::sliding_energy(sp, tangential::sliding_displacement(sp, g.n_a, g.n_b, (1.0 / d) * g.r));
     e.twist += tangential::twisting_energy(sp, c_.phi[k]);
   }
   return e;
@@ -592,15 +589,10 @@ Energies Simulation::energies() const {
 std::vector<ContactRecord> Simulation::contact_records() const {
   std::vector<ContactRecord> out(c_.size());
   const auto sp = law_.springs;
-  const double inv_L = 1.0 / L_;
   for (std::size_t k = 0; k < c_.size(); ++k) {
-    const std::int32_t a = c_.a[k], b = c_.b[k];
-    Vec3 r = load(p_.x, p_.y, p_.z, a) - load(p_.x, p_.y, p_.z, b);
-    r = r - L_ * Vec3{image_shift(r.x, inv_L), image_shift(r.y, inv_L), image_shift(r.z, inv_L)};
-    const Vec3 n_a = rotate_vector({p_.qw[a], p_.qx[a], p_.qy[a], p_.qz[a]}, load(c_.bax, c_.bay, c_.baz, k));
-    const Vec3 n_b = rotate_vector({p_.qw[b], p_.qx[b], p_.qy[b], p_.qz[b]}, load(c_.bbx, c_.bby, c_.bbz, k));
-    out[k] = {p_.id[a], p_.id[b], out_x_[k], out_fn_[k], out_fd_[k], out_d_[k], c_.phi[k],
-              tangential::rolling_displacement(sp, n_a, n_b), tangential::sliding_displacement(sp, n_a, n_b, normalized(r))};
+    const SlotGeometry g = slot_geometry(k);
+    out[k] = {p_.id[c_.a[k]], p_.id[c_.b[k]], out_x_[k], out_fn_[k], out_fd_[k], out_d_[k], c_.phi[k],
+              tangential::rolling_displacement(sp, g.n_a, g.n_b), tangential::sliding_displacement(sp, g.n_a, g.n_b, normalized(g.r))};
   }
   return out;
 }

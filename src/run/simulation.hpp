@@ -140,7 +140,15 @@ class Simulation {
   void compute_forces(bool advance_state);
   void remove_broken_contacts();
   void build_gather_index();
-  void create_contact(std::int32_t ia, std::int32_t ib);
+  // Creates the contact (PHYSICS §4.1 pointers) and returns its x = δ/δ0.
+  double create_contact(std::int32_t ia, std::int32_t ib);
+  Quat orientation(std::int32_t k) const;
+  Vec3 separation(std::int32_t a, std::int32_t b) const;  // minimum image
+  struct SlotGeometry {
+    Vec3 r;         // x_a − x_b, minimum image
+    Vec3 n_a, n_b;  // lab-frame contact pointers
+  };
+  SlotGeometry slot_geometry(std::size_t slot) const;
 
   SimulationConfig cfg_;
   Material mat_;

@@ -21,7 +21,6 @@ class NeighbourSearch {
   std::vector<std::int64_t> morton_order(const Particles& p, double L, double cutoff);
   // All pairs with minimum-image distance < cutoff, in a deterministic order (by a, then b).
   std::vector<CandidatePair> candidate_pairs(const Particles& p, double L, double cutoff);
-  int cells_per_axis() const { return n_cells_; }
 
  private:
   void bin(const Particles& p, double L, double cutoff);

@@ -13,8 +13,6 @@ struct PeriodicBox {
   // Exact closed form, evaluated afresh at every step (no accumulation).
   double length(double t) const { return L0 * std::exp(-2.0 * cv * t / tc); }
   double rate(double t) const { return -2.0 * cv * length(t) / tc; }  // L̇ < 0
-  // Time at which the edge reaches L.
-  double time_of_length(double L) const { return cv > 0 ? -tc * std::log(L / L0) / (2.0 * cv) : 0.0; }
 };
 
 // Minimum-image shift s = round(r/L) for |r| < 1.5 L (positions are kept in the box);
