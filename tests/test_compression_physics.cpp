@@ -58,7 +58,9 @@ TEST_CASE("2^10 BCCA, ice, C_v = 3e-6, k_n = 0.1 to phi = 0.04: identity, coordi
   c.program_version = "test";
   REQUIRE(start_run(c, false).finished);
   const auto rows = read_rows(dir + "/run/timeseries.csv");
+  const auto kinetic = read_rows(dir + "/run/kinetic_pressure.csv");  // t_tc, phi, P_kin, P_kin_box
   REQUIRE(rows.size() > 50);
+  REQUIRE(kinetic.size() == rows.size());
   const Material m = Material::from(c.material);
 
   // ⟨Z⟩ starts at 2(N−1)/N: the first block holds the bonds and at most a few new contacts.
@@ -82,11 +84,16 @@ TEST_CASE("2^10 BCCA, ice, C_v = 3e-6, k_n = 0.1 to phi = 0.04: identity, coordi
   CHECK(checked > 20);  // blocks with φ ≥ 0.02
 
   // Energy ledger (PHYSICS §10.7): −∫P dV = Δ(kinetic + potential) + Σ dissipated, within 5 %.
+  // The energy balance of the box-frame motion holds with the box-frame kinetic pressure
+  // (the work of the images on the particles, wrap jumps included).
   const double dt = c.dt_tc, B = static_cast<double>(c.block_steps());
   const double L0 = rows[0][L_r1] * m.r1 * std::exp(2 * c.cv * rows[0][t_tc]);
   const auto volume = [&](double t) { return std::pow(L0 * std::exp(-2 * c.cv * t), 3); };
   double work = 0;
-  for (std::size_t i = 0; i < rows.size(); ++i) work -= rows[i][P] * (volume((i + 1) * B * dt) - volume(i * B * dt));
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double P_box = rows[i][P_jkr] + rows[i][P_damp] + kinetic[i][3];
+    work -= P_box * (volume((i + 1) * B * dt) - volume(i * B * dt));
+  }
   const auto& last = rows.back();
   const double E0 = 1023 * jkr::potential_of_y(jkr::y_closed_form(0.0)) * m.Fc * m.delta0;  // bonds at x = 0, at rest
   const double E1 = last[E_kin] + last[E_rot] + last[U_normal] + last[U_roll] + last[U_slide] + last[U_twist];

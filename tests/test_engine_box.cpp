@@ -199,3 +199,58 @@ TEST_CASE("a run that blows up stops naming the step and the particle") {
   set_velocity(s, 1, {1e5, 0, 0});  // moves 19 r1 per step
   CHECK_THROWS_WITH_AS(s.step(), doctest::Contains("step 1: particle id 1"), std::runtime_error);
 }
+
+TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (PHYSICS §7 correction)") {
+  const Aggregate agg = generate_aggregate(AggregateType::Bcca, 64, 5, 1e-7);
+  SimulationConfig c;
+  c.cv = 1e-3;  // a = L̇/L = −2 C_v/t_c ≈ −1e7 /s: a flow of ~10 m/s across the aggregate
+  c.kn = 0.01;
+  Simulation sim(c, agg.positions, agg.bonds);
+  const double a = sim.box_rate() / sim.box_length();
+  auto& p = sim.particles_mutable();
+  const Vec3 drift{50, -20, 30};
+  const auto set_flow = [&](double thermal) {
+    for (std::size_t k = 0; k < p.size(); ++k) {
+      // Thermal part: ± pairs so that it carries no momentum.
+      const double w = (k % 2 == 0 ? 1.0 : -1.0) * thermal * (1.0 + 0.1 * static_cast<double>(k / 2));
+      p.vx[k] = a * p.x[k] + drift.x + w;
+      p.vy[k] = a * p.y[k] + drift.y - 0.5 * w;
+      p.vz[k] = a * p.z[k] + drift.z;
+    }
+  };
+  // Reference: the two-pass Σ ½ m |v − a x − ū|² of the state after the step.
+  const auto two_pass = [&]() {
+    const auto& q = sim.particles();
+    const double n = static_cast<double>(q.size()), ar = sim.box_rate() / sim.box_length();
+    Vec3 mean;
+    for (std::size_t k = 0; k < q.size(); ++k) mean += (1.0 / n) * Vec3{q.vx[k] - ar * q.x[k], q.vy[k] - ar * q.y[k], q.vz[k] - ar * q.z[k]};
+    double sum = 0;
+    for (std::size_t k = 0; k < q.size(); ++k) {
+      const Vec3 w = Vec3{q.vx[k] - ar * q.x[k], q.vy[k] - ar * q.y[k], q.vz[k] - ar * q.z[k]} - mean;
+      sum += 0.5 * sim.config().material.m * dot(w, w);
+    }
+    return sum;
+  };
+  const double m = sim.config().material.m;
+
+  // Pure flow: the box-frame energy is large, the peculiar one only what one step of forces adds.
+  set_flow(0.0);
+  sim.refresh_forces();
+  sim.step();
+  CAPTURE(sim.kinetic_energy());
+  CHECK(sim.kinetic_energy() > 0.5 * m * 64 * 2000);  // |drift|² = 3800 (m/s)²
+  CHECK(sim.peculiar_kinetic_energy() < 1e-4 * sim.kinetic_energy());
+  CHECK(sim.peculiar_kinetic_energy() == doctest::Approx(two_pass()).epsilon(1e-8));
+
+  // Flow plus thermal motion: the thermal energy is what is left.
+  set_flow(5.0);
+  sim.refresh_forces();
+  sim.step();
+  double thermal = 0;
+  for (std::size_t k = 0; k < 64; ++k) {
+    const double w = 5.0 * (1.0 + 0.1 * static_cast<double>(k / 2));
+    thermal += 0.5 * m * 1.25 * w * w;
+  }
+  CHECK(sim.peculiar_kinetic_energy() == doctest::Approx(two_pass()).epsilon(1e-8));
+  CHECK(sim.peculiar_kinetic_energy() == doctest::Approx(thermal).epsilon(0.02));
+}

@@ -88,6 +88,9 @@ TEST_CASE("2M steps straight == M steps, stop, resume for M more: identical rows
   const std::string rows_a = slurp(dir + "/straight/timeseries.csv"), rows_b = slurp(dir + "/split/timeseries.csv");
   CHECK(std::count(rows_a.begin(), rows_a.end(), '\n') == 31);  // header + 30 blocks
   CHECK(rows_a == rows_b);
+  const std::string kin_a = slurp(dir + "/straight/kinetic_pressure.csv"), kin_b = slurp(dir + "/split/kinetic_pressure.csv");
+  CHECK(std::count(kin_a.begin(), kin_a.end(), '\n') == 31);
+  CHECK(kin_a == kin_b);
   const auto ca = read_checkpoint(dir + "/straight/checkpoints/ckpt_6000.h5");
   const auto cb = read_checkpoint(dir + "/split/checkpoints/ckpt_6000.h5");
   CHECK(same_state(ca.engine, cb.engine));

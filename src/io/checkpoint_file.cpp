@@ -54,7 +54,7 @@ struct Flat {
 Flat flatten(const CheckpointData& d) {
   Flat f;
   EngineState e = d.engine;  // copy: the column helpers take non-const references
-  f.scalars = {e.L0, e.t, e.L, e.L_build, e.drift_bound, e.kinetic};
+  f.scalars = {e.L0, e.t, e.L, e.L_build, e.drift_bound, e.kinetic, e.kinetic_peculiar};
   f.counters = {e.step, e.rebuilds, e.sums.n_positive};
   const std::size_t n = e.particles.size(), nc = e.contacts.size();
   const auto pcols = particle_columns(e.particles);
@@ -79,7 +79,7 @@ Flat flatten(const CheckpointData& d) {
   f.sums = {e.sums.virial_jkr, e.sums.virial_damp, e.sums.force_jkr, e.sums.force_positive};
   f.lost = {e.lost.damp, e.lost.roll, e.lost.slide, e.lost.twist, e.lost.breaking, e.lost.snap_in};
   f.block = d.block.pack();
-  f.progress = {d.next_snapshot, d.timeseries_bytes};
+  f.progress = {d.next_snapshot, d.timeseries_bytes, d.kinetic_bytes};
   return f;
 }
 
@@ -143,12 +143,13 @@ CheckpointData read_checkpoint(const std::string& path) {
   std::int64_t expected;
   std::memcpy(&expected, &sum, sizeof expected);
   if (h.get_int("checksum") != expected) throw std::runtime_error(fmt::format("{}: checksum mismatch (corrupt checkpoint)", path));
-  if (f.scalars.size() != 6 || f.counters.size() != 3 || f.ids.size() != n || f.slot_outputs.size() != nc * EngineState::kSlotOutputs ||
-      f.pairs.size() != nc * 3 || f.sums.size() != 4 || f.lost.size() != 6 || f.progress.size() != 2)
+  if (f.scalars.size() != 7 || f.counters.size() != 3 || f.ids.size() != n || f.slot_outputs.size() != nc * EngineState::kSlotOutputs ||
+      f.pairs.size() != nc * 3 || f.sums.size() != 4 || f.lost.size() != 6 || f.progress.size() != 3)
     throw std::runtime_error(fmt::format("{}: inconsistent dataset sizes", path));
 
   EngineState& e = d.engine;
   e.L0 = f.scalars[0]; e.t = f.scalars[1]; e.L = f.scalars[2]; e.L_build = f.scalars[3]; e.drift_bound = f.scalars[4]; e.kinetic = f.scalars[5];
+  e.kinetic_peculiar = f.scalars[6];
   e.step = f.counters[0]; e.rebuilds = f.counters[1]; e.sums.n_positive = f.counters[2];
   e.particles.resize(n);
   const auto pcols = particle_columns(e.particles);
@@ -173,6 +174,7 @@ CheckpointData read_checkpoint(const std::string& path) {
   d.block = BlockSums::unpack(f.block);
   d.next_snapshot = f.progress[0];
   d.timeseries_bytes = f.progress[1];
+  d.kinetic_bytes = f.progress[2];
   return d;
 }
 

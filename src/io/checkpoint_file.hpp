@@ -12,13 +12,15 @@
 
 namespace dustdem {
 
-inline constexpr std::int64_t kCheckpointSchemaVersion = 1;
+// 2: the peculiar kinetic energy joined the scalars, kinetic_pressure.csv the progress (PHYSICS §7).
+inline constexpr std::int64_t kCheckpointSchemaVersion = 2;
 
 struct CheckpointData {
   EngineState engine;
   BlockSums block;
   std::int64_t next_snapshot = 0;     // index into the snapshot φ list
   std::int64_t timeseries_bytes = 0;  // length of timeseries.csv when the checkpoint was taken
+  std::int64_t kinetic_bytes = 0;     // length of kinetic_pressure.csv
   std::string config_json;
   std::string program_version;
 };

@@ -60,6 +60,9 @@ void write_snapshot(const std::string& path, const Simulation& sim, const std::s
     f.set("Fc", m.Fc);
     f.set("delta0", m.delta0);
     f.set("c0", m.c0);
+    // Both kinetic energies (PHYSICS §7): box frame and relative to the mean flow of the box.
+    f.set("E_kin_box", sim.kinetic_energy());
+    f.set("E_kin_peculiar", sim.peculiar_kinetic_energy());
     f.set("material_name", m.in.name);
     f.set("program_version", program_version);
     f.flush();

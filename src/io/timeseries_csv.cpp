@@ -9,11 +9,11 @@
 
 namespace dustdem {
 
-TimeSeriesCsv TimeSeriesCsv::create(const std::string& path) {
+TimeSeriesCsv TimeSeriesCsv::create(const std::string& path, const std::vector<std::string>& columns) {
   std::FILE* f = std::fopen(path.c_str(), "w");
   if (!f) throw std::runtime_error(fmt::format("{}: cannot create", path));
   std::string header;
-  for (const auto& c : time_series_columns()) header += (header.empty() ? "" : ",") + c;
+  for (const auto& c : columns) header += (header.empty() ? "" : ",") + c;
   std::fputs((header + "\n").c_str(), f);
   std::fflush(f);
   return TimeSeriesCsv(path, f);
@@ -34,9 +34,9 @@ TimeSeriesCsv::~TimeSeriesCsv() {
   if (f_) std::fclose(f_);
 }
 
-void TimeSeriesCsv::append(const TimeSeriesRow& row) {
+void TimeSeriesCsv::append(const std::vector<double>& values) {
   std::string line;
-  for (double v : values_of(row)) line += fmt::format("{}{:.17g}", line.empty() ? "" : ",", v);
+  for (double v : values) line += fmt::format("{}{:.17g}", line.empty() ? "" : ",", v);
   line += "\n";
   if (std::fputs(line.c_str(), f_) < 0 || std::fflush(f_) != 0) throw std::runtime_error(fmt::format("{}: write failed", path_));
 }

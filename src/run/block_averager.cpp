@@ -18,15 +18,22 @@ std::vector<double> values_of(const TimeSeriesRow& r) {
           r.W_break};
 }
 
+const std::vector<std::string>& kinetic_pressure_columns() {
+  static const std::vector<std::string> cols = {"t_tc", "phi", "P_kin", "P_kin_box"};
+  return cols;
+}
+
+std::vector<double> kinetic_pressure_values(const TimeSeriesRow& r) { return {r.t_tc, r.phi, r.P_kin, r.P_kin_box}; }
+
 std::vector<double> BlockSums::pack() const {
-  return {static_cast<double>(samples), P_jkr, P_damp, P_kin, Z, n_contacts, F_mean, F_mean_pos, n_pos, t_first, t_last, 0.0};
+  return {static_cast<double>(samples), P_jkr, P_damp, P_kin, Z, n_contacts, F_mean, F_mean_pos, n_pos, t_first, t_last, P_kin_box};
 }
 
 BlockSums BlockSums::unpack(const std::vector<double>& v) {
   BlockSums s;
   s.samples = static_cast<std::int64_t>(v.at(0));
   s.P_jkr = v[1]; s.P_damp = v[2]; s.P_kin = v[3]; s.Z = v[4]; s.n_contacts = v[5]; s.F_mean = v[6];
-  s.F_mean_pos = v[7]; s.n_pos = v[8]; s.t_first = v[9]; s.t_last = v[10];
+  s.F_mean_pos = v[7]; s.n_pos = v[8]; s.t_first = v[9]; s.t_last = v[10]; s.P_kin_box = v.at(11);
   return s;
 }
 
@@ -34,10 +41,14 @@ void BlockAverager::sample(const Simulation& sim) {
   const double L = sim.box_length(), V = L * L * L;
   const auto& s = sim.sums();
   const double nc = static_cast<double>(sim.contacts().size()), n = static_cast<double>(sim.particles().size());
-  // PHYSICS §7: P = (2/3V) Σ ½ m v² + (1/3V) Σ d (F_N + F_D), parts kept apart.
+  // PHYSICS §7: P = (2/3V) Σ ½ m w² + (1/3V) Σ d (F_N + F_D), parts kept apart; w is the
+  // velocity relative to the mean flow of the shrinking box (the box-frame v of PHYSICS §7
+  // would count the imposed flow as pressure: see Simulation::peculiar_v2). The box-frame
+  // part is kept for the energy ledger.
   acc_.P_jkr += s.virial_jkr / (3 * V);
   acc_.P_damp += s.virial_damp / (3 * V);
-  acc_.P_kin += 2 * sim.kinetic_energy() / (3 * V);
+  acc_.P_kin += 2 * sim.peculiar_kinetic_energy() / (3 * V);
+  acc_.P_kin_box += 2 * sim.kinetic_energy() / (3 * V);
   acc_.Z += 2 * nc / n;  // PHYSICS §8.2
   acc_.n_contacts += nc;
   acc_.F_mean += nc > 0 ? s.force_jkr / nc : 0.0;  // PHYSICS §8.3, set C
@@ -61,6 +72,7 @@ TimeSeriesRow BlockAverager::close(const Simulation& sim) {
   r.P_damp = acc_.P_damp / k;
   r.P_kin = acc_.P_kin / k;
   r.P = r.P_jkr + r.P_damp + r.P_kin;
+  r.P_kin_box = acc_.P_kin_box / k;
   r.Z = acc_.Z / k;
   r.n_contacts = acc_.n_contacts / k;
   r.F_mean = acc_.F_mean / k;

@@ -90,8 +90,8 @@ std::vector<fs::path> checkpoints_newest_first(const std::string& run_dir) {
 
 class Run {
  public:
-  Run(RunConfig cfg, Simulation sim, TimeSeriesCsv csv, std::int64_t next_snapshot, const BlockSums* partial)
-      : cfg_(std::move(cfg)), sim_(std::move(sim)), csv_(std::move(csv)), averager_(cfg_.block_steps(), cfg_.sample_every),
+  Run(RunConfig cfg, Simulation sim, TimeSeriesCsv csv, TimeSeriesCsv kinetic_csv, std::int64_t next_snapshot, const BlockSums* partial)
+      : cfg_(std::move(cfg)), sim_(std::move(sim)), csv_(std::move(csv)), kinetic_csv_(std::move(kinetic_csv)), averager_(cfg_.block_steps(), cfg_.sample_every),
         next_snapshot_(next_snapshot) {
     if (partial) averager_.restore(*partial);
   }
@@ -109,7 +109,10 @@ class Run {
       if (g_stop_signal.load() != 0) { out.interrupted = true; break; }
       sim_.step();
       auto timer = sim_.timers().time(Phase::Observers);
-      if (auto row = averager_.observe(sim_)) csv_.append(*row);
+      if (auto row = averager_.observe(sim_)) {
+        csv_.append(values_of(*row));
+        kinetic_csv_.append(kinetic_pressure_values(*row));
+      }
       bool milestone = false;
       while (next_snapshot_ < static_cast<std::int64_t>(cfg_.snapshot_phi.size()) &&
              sim_.filling_factor() >= cfg_.snapshot_phi[static_cast<std::size_t>(next_snapshot_)]) {
@@ -156,6 +159,7 @@ class Run {
     d.block = averager_.partial();
     d.next_snapshot = next_snapshot_;
     d.timeseries_bytes = csv_.sync();
+    d.kinetic_bytes = kinetic_csv_.sync();
     d.config_json = cfg_.to_json();
     d.program_version = cfg_.program_version;
     const fs::path dir = fs::path(cfg_.run_dir) / "checkpoints";
@@ -170,7 +174,7 @@ class Run {
     const double rate = steps / wall, phi = sim_.filling_factor();
     // φ grows as exp(6 C_v t/t_c): steps left = ln(φ_stop/φ) t_c/(6 C_v Δt).
     const double left = std::log(cfg_.phi_stop / phi) / (6 * cfg_.cv * cfg_.dt_tc);
-    const double P = (sim_.sums().virial_jkr + sim_.sums().virial_damp + 2 * sim_.kinetic_energy()) /
+    const double P = (sim_.sums().virial_jkr + sim_.sums().virial_damp + 2 * sim_.peculiar_kinetic_energy()) /
                      (3 * std::pow(sim_.box_length(), 3));
     spdlog::info("step {} phi {:.5f} P {:.4g} Pa Z {:.4f} | {:.4g} steps/s {:.4g} particle-steps/s | ETA {:.1f} h", sim_.step_count(),
                  phi, P, 2.0 * static_cast<double>(sim_.contacts().size()) / static_cast<double>(sim_.particles().size()), rate,
@@ -194,7 +198,7 @@ class Run {
 
   RunConfig cfg_;
   Simulation sim_;
-  TimeSeriesCsv csv_;
+  TimeSeriesCsv csv_, kinetic_csv_;
   BlockAverager averager_;
   std::int64_t next_snapshot_;
 };
@@ -223,7 +227,7 @@ RunOutcome start_run(const RunConfig& config, bool force) {
     throw std::invalid_argument(fmt::format("--phi-stop {} is not above the starting filling factor {:.6g}", cfg.phi_stop,
                                             sim.filling_factor()));
   if (force) {
-    for (const char* old : {"timeseries.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis"}) fs::remove_all(dir / old);
+    for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis"}) fs::remove_all(dir / old);
   }
   fs::create_directories(dir / "checkpoints");
   fs::create_directories(dir / "snapshots");
@@ -236,7 +240,8 @@ RunOutcome start_run(const RunConfig& config, bool force) {
   const Material& m = sim.config().material;
   spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
                cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
-  Run run(cfg, std::move(sim), TimeSeriesCsv::create((dir / "timeseries.csv").string()), 0, nullptr);
+  Run run(cfg, std::move(sim), TimeSeriesCsv::create((dir / "timeseries.csv").string(), time_series_columns()),
+          TimeSeriesCsv::create((dir / "kinetic_pressure.csv").string(), kinetic_pressure_columns()), 0, nullptr);
   return run.loop();
 }
 
@@ -270,7 +275,8 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}", run_dir, used, sim.step_count(), sim.filling_factor(),
                cfg.phi_stop);
   auto csv = TimeSeriesCsv::reopen((fs::path(run_dir) / "timeseries.csv").string(), data->timeseries_bytes);
-  Run run(cfg, std::move(sim), std::move(csv), data->next_snapshot, &data->block);
+  auto kinetic_csv = TimeSeriesCsv::reopen((fs::path(run_dir) / "kinetic_pressure.csv").string(), data->kinetic_bytes);
+  Run run(cfg, std::move(sim), std::move(csv), std::move(kinetic_csv), data->next_snapshot, &data->block);
   return run.loop();
 }
 

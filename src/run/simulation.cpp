@@ -107,6 +107,7 @@ Simulation::Simulation(const SimulationConfig& config, EngineState st) : cfg_(co
       throw std::invalid_argument("state: a candidate pair names a particle that does not exist");
   box_ = {st.L0, cfg_.cv, mat_.tc};
   t_ = st.t; L_ = st.L; L_build_ = st.L_build; drift_bound_ = st.drift_bound; kinetic_ = st.kinetic;
+  kinetic_peculiar_ = st.kinetic_peculiar;
   step_ = st.step; rebuilds_ = st.rebuilds;
   p_ = std::move(st.particles);
   c_ = std::move(st.contacts);
@@ -126,6 +127,7 @@ Simulation::Simulation(const SimulationConfig& config, EngineState st) : cfg_(co
 EngineState Simulation::export_state() const {
   EngineState st;
   st.L0 = box_.L0; st.t = t_; st.L = L_; st.L_build = L_build_; st.drift_bound = drift_bound_; st.kinetic = kinetic_;
+  st.kinetic_peculiar = kinetic_peculiar_;
   st.step = step_; st.rebuilds = rebuilds_;
   st.particles = p_;
   st.contacts = c_;
@@ -241,8 +243,7 @@ Simulation::KickSums Simulation::kick() {
   const double hm = 0.5 * dt_ / mat_.m, hi = 0.5 * dt_ / mat_.I;
   const auto n = static_cast<std::int64_t>(p_.size());
   const std::int64_t blocks = (n + kBlock - 1) / kBlock;
-  kick_v2_.resize(static_cast<std::size_t>(blocks));
-  kick_w2_.resize(static_cast<std::size_t>(blocks));
+  kick_blocks_.resize(static_cast<std::size_t>(blocks));
   double* __restrict vx = p_.vx.data();
   double* __restrict vy = p_.vy.data();
   double* __restrict vz = p_.vz.data();
@@ -255,28 +256,48 @@ Simulation::KickSums Simulation::kick() {
   const double* __restrict tx = p_.tx.data();
   const double* __restrict ty = p_.ty.data();
   const double* __restrict tz = p_.tz.data();
-  // Fixed blocks: the v² sums (kinetic energy) do not depend on the thread count.
+  const double* __restrict px = p_.x.data();
+  const double* __restrict py = p_.y.data();
+  const double* __restrict pz = p_.z.data();
+  // Fixed blocks: the sums (kinetic energies) do not depend on the thread count.
 #pragma omp parallel for schedule(static) if (blocks > cfg_.parallel_min / kBlock)
   for (std::int64_t blk = 0; blk < blocks; ++blk) {
-    double v2 = 0, w2max = 0;
+    double v2 = 0, w2max = 0, xv = 0, x2 = 0, svx = 0, svy = 0, svz = 0, sx = 0, sy = 0, sz = 0;
     const std::int64_t end = std::min(n, (blk + 1) * kBlock);
-#pragma omp simd reduction(+ : v2) reduction(max : w2max)
+#pragma omp simd reduction(+ : v2, xv, x2, svx, svy, svz, sx, sy, sz) reduction(max : w2max)
     for (std::int64_t k = blk * kBlock; k < end; ++k) {
       vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];
       wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
       v2 += vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
+      xv += px[k] * vx[k] + py[k] * vy[k] + pz[k] * vz[k];
+      x2 += px[k] * px[k] + py[k] * py[k] + pz[k] * pz[k];
+      svx += vx[k]; svy += vy[k]; svz += vz[k];
+      sx += px[k]; sy += py[k]; sz += pz[k];
       const double w2 = wx[k] * wx[k] + wy[k] * wy[k] + wz[k] * wz[k];
       w2max = w2 > w2max ? w2 : w2max;
     }
-    kick_v2_[blk] = v2;
-    kick_w2_[blk] = w2max;
+    kick_blocks_[static_cast<std::size_t>(blk)] = {v2, w2max, xv, x2, {svx, svy, svz}, {sx, sy, sz}};
   }
   KickSums out;
-  for (std::size_t b = 0; b < kick_v2_.size(); ++b) {
-    out.v2 += kick_v2_[b];
-    out.w2max = std::max(out.w2max, kick_w2_[b]);
+  for (const KickSums& b : kick_blocks_) {
+    out.v2 += b.v2;
+    out.w2max = std::max(out.w2max, b.w2max);
+    out.xv += b.xv;
+    out.x2 += b.x2;
+    out.v = out.v + b.v;
+    out.x = out.x + b.x;
   }
   return out;
+}
+
+double Simulation::peculiar_v2(const KickSums& s) const {
+  // PHYSICS §7 (correction): the kinetic pressure is carried by the velocities relative to the
+  // mean flow u(x) = (L̇/L) x + ū of the homogeneously shrinking box, w = v − u, with ū chosen
+  // so that Σ w = 0. Σ|w|² = Σ|v − a x|² − |Σ(v − a x)|²/N with a = L̇/L = −2 C_v/t_c.
+  const double a = box_.rate(t_) / L_;
+  const Vec3 mean_flow = s.v - a * s.x;
+  const double total = s.v2 - 2 * a * s.xv + a * a * s.x2 - dot(mean_flow, mean_flow) / static_cast<double>(p_.size());
+  return std::max(total, 0.0);
 }
 
 double Simulation::max_omega2() const {
@@ -559,6 +580,7 @@ void Simulation::step() {
     auto t = timers_.time(Phase::Kick);
     const KickSums sums = kick();                                 // step 7
     kinetic_ = 0.5 * mat_.m * sums.v2;                            // Σ ½ m v² at n+1
+    kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(sums);
     omega2_max_ = sums.w2max;
   }
   ++step_;

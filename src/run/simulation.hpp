@@ -60,7 +60,7 @@ struct EngineState {
   static constexpr int kSlotOutputs = 13;
   static constexpr const char* kSlotOutputNames[kSlotOutputs] = {"fx", "fy", "fz", "tax", "tay", "taz", "tbx",
                                                                  "tby", "tbz", "d", "x", "F_jkr", "F_damp"};
-  double L0 = 0, t = 0, L = 0, L_build = 0, drift_bound = 0, kinetic = 0;
+  double L0 = 0, t = 0, L = 0, L_build = 0, drift_bound = 0, kinetic = 0, kinetic_peculiar = 0;
   std::int64_t step = 0, rebuilds = 0;
   Particles particles;
   ContactMap contacts;
@@ -111,7 +111,10 @@ class Simulation {
 
   const StepSums& sums() const { return sums_; }
   const Dissipation& dissipation() const { return lost_; }
-  double kinetic_energy() const { return kinetic_; }  // translational, at integer steps
+  double kinetic_energy() const { return kinetic_; }  // translational, box frame, at integer steps
+  // Translational kinetic energy relative to the mean flow of the shrinking box (PHYSICS §7):
+  // the part that is pressure. At integer steps.
+  double peculiar_kinetic_energy() const { return kinetic_peculiar_; }
   Energies energies() const;
   std::vector<ContactRecord> contact_records() const;
   Vec3 linear_momentum() const;
@@ -130,8 +133,12 @@ class Simulation {
   struct KickSums {
     double v2 = 0;     // Σ |v|² after the kick
     double w2max = 0;  // max |ω|² after the kick
+    double xv = 0;     // Σ x·v
+    double x2 = 0;     // Σ |x|²
+    Vec3 v, x;         // Σ v, Σ x
   };
   KickSums kick();
+  double peculiar_v2(const KickSums& s) const;
   void kick_and_drift();
   double max_omega2() const;
   void maybe_rebuild(bool force_resort);
@@ -176,8 +183,8 @@ class Simulation {
 
   StepSums sums_;
   Dissipation lost_;
-  double kinetic_ = 0;
-  std::vector<double> kick_v2_, kick_w2_;  // per-block Σ|v|² and max |ω|² of the last kick
+  double kinetic_ = 0, kinetic_peculiar_ = 0;
+  std::vector<KickSums> kick_blocks_;  // per-block sums of the last kick
   double omega2_max_ = 0;   // max |ω|² at the last integer step
   double torque2_max_ = 0;  // max |T|² of the last force evaluation
   PhaseTimers timers_;
