@@ -142,6 +142,9 @@ TEST_CASE("compress and resume: bad options give one clear line and a non-zero e
   const auto radius = run(base + "--material ice --radius 2e-7");
   CHECK(radius.rc != 0);
   CHECK(radius.output.find("does not match the radius") != std::string::npos);
+  const auto bonds = run(base + "--initial-bonds sideways");
+  CHECK(bonds.rc != 0);
+  CHECK(bonds.output.find("--initial-bonds") != std::string::npos);
   const auto junk = run("compress " + dir + "/missing.h5 -o " + dir + "/r2");
   CHECK(junk.rc != 0);
   CHECK(junk.output.find("missing.h5") != std::string::npos);
@@ -151,6 +154,9 @@ TEST_CASE("compress and resume: bad options give one clear line and a non-zero e
   const auto physics = run("resume " + dir + "/r --cv 2e-7");
   CHECK(physics.rc != 0);
   CHECK(physics.output.find("would change the physics") != std::string::npos);
+  CHECK(run("resume " + dir + "/r --initial-bonds equilibrium").rc != 0);
+  REQUIRE(run(base + "--max-steps 100 --force --initial-bonds equilibrium").rc == 0);
+  CHECK(slurp(dir + "/r/config.json").find("\"initial_bonds\": \"equilibrium\"") != std::string::npos);
   const auto none = run("resume " + dir);
   CHECK(none.rc != 0);
   CHECK(none.output.find("no checkpoints") != std::string::npos);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "aggregate/aggregate.hpp"
 #include "engine_fixtures.hpp"
 
 using namespace dustdem;
@@ -196,4 +197,29 @@ TEST_CASE("linear and angular momentum are conserved to round-off (damping and i
   const double p_scale = m.m * 1.0, l_scale = m.I * 5e8 + m.m * m.r1 * 1.0;
   CHECK(norm(s.linear_momentum() - P0) < 1e-12 * p_scale);
   CHECK(norm(s.angular_momentum() - L0) < 1e-12 * l_scale);
+}
+
+TEST_CASE("bonds started at equilibrium: every bond at x = 1, and no snap-in energy to keep") {
+  const Aggregate agg = generate_aggregate(AggregateType::Bcca, 256, 3, 1e-7);
+  SimulationConfig c;
+  c.cv = 1e-12;  // the box is effectively fixed
+  c.kn = 0.01;
+  SimulationConfig eq = c;
+  eq.bonds_at_equilibrium = true;
+  Simulation touching(c, agg.positions, agg.bonds), relaxed(eq, agg.positions, agg.bonds);
+  // Every bond sits at x = 1 to round-off (distances scaled by exactly 1/c0) and carries no force.
+  const auto& x = relaxed.contact_x();
+  REQUIRE(x.size() == 255);
+  for (double xk : x) CHECK(xk == doctest::Approx(1.0).epsilon(1e-9));
+  for (double xk : touching.contact_x()) CHECK(std::fabs(xk) < 1e-6);
+  touching.run(5000);
+  relaxed.run(5000);
+  // Touching bonds release U(0) − U(1) = 0.50 F_c δ0 each; a part stays as motion after 500 t_c.
+  const Material& m = touching.config().material;
+  const double release = 255 * 0.5 * m.Fc * m.delta0;
+  const double motion_touching = touching.energies().kinetic + touching.energies().rotational;
+  const double motion_relaxed = relaxed.energies().kinetic + relaxed.energies().rotational;
+  MESSAGE("motion after 500 t_c: touching " << motion_touching << " J, equilibrium " << motion_relaxed << " J, release " << release << " J");
+  CHECK(motion_touching > 1e-3 * release);
+  CHECK(motion_relaxed < 1e-2 * motion_touching);
 }

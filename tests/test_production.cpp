@@ -50,12 +50,6 @@ RunConfig small_run(const std::string& agg, const std::string& run_dir) {
   return c;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
 
 bool same_state(const EngineState& a, const EngineState& b) {
   const Particles &p = a.particles, &q = b.particles;
@@ -103,6 +97,7 @@ TEST_CASE("2M steps straight == M steps, stop, resume for M more: identical rows
   // config.json is complete and parses back.
   const RunConfig back = RunConfig::from_json(slurp(dir + "/split/config.json"), "config.json");
   CHECK(back.cv == split.cv);
+  CHECK(back.initial_bonds == "touching");
   CHECK(back.snapshot_phi == split.snapshot_phi);
   CHECK(back.n == 256);
 }

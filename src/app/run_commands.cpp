@@ -42,6 +42,9 @@ void add_compress_command(CLI::App& app) {
   cmd->add_option("--kn", o->run.kn, "normal damping coefficient k_n (PHYSICS 3)");
   cmd->add_option("--dt", o->run.dt_tc, "time step in units of t_c");
   cmd->add_option("--skin", o->run.skin_r1, "neighbour-list skin in units of r1");
+  cmd->add_option("--initial-bonds", o->run.initial_bonds,
+                  "touching: bonds start at d = 2 r1 as built (PHYSICS 6.5); equilibrium: at d = 2 r1 - delta0")
+      ->check(CLI::IsMember({"touching", "equilibrium"}));
   cmd->add_option("--average-window", o->run.average_window_tc, "averaging block in units of t_c")->check(CLI::PositiveNumber);
   cmd->add_option("--sample-every", o->run.sample_every, "steps between samples of the block averages (1-10)")->check(CLI::Range(1, 10));
   cmd->add_option("--snapshot-phi", o->run.snapshot_phi, "filling factors at which snapshots are written")->delimiter(',');
@@ -71,11 +74,11 @@ void add_resume_command(CLI::App& app) {
   // Accepted only to refuse them clearly: a resumed run keeps its physics.
   auto physics = std::make_shared<std::vector<std::string>>();
   for (const char* opt : {"--cv", "--kn", "--dt", "--material", "--gamma", "--young", "--poisson", "--density", "--radius",
-                          "--xi-crit", "--skin", "--average-window", "--sample-every", "--snapshot-phi"})
+                          "--xi-crit", "--skin", "--initial-bonds", "--average-window", "--sample-every", "--snapshot-phi"})
     cmd->add_option(opt, *physics, "not allowed: changes the physics or outputs of a resumed run")->group("");
   cmd->callback([run_dir, opts, physics, cmd] {
     for (const char* opt : {"--cv", "--kn", "--dt", "--material", "--gamma", "--young", "--poisson", "--density", "--radius",
-                            "--xi-crit", "--skin", "--average-window", "--sample-every", "--snapshot-phi"})
+                            "--xi-crit", "--skin", "--initial-bonds", "--average-window", "--sample-every", "--snapshot-phi"})
       if (cmd->count(opt) > 0)
         throw std::invalid_argument(fmt::format("resume: {} would change the physics of a resumed run; start a new run with "
                                                 "dustdem compress instead", opt));

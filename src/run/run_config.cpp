@@ -16,6 +16,7 @@ SimulationConfig RunConfig::simulation() const {
   c.kn = kn;
   c.cv = cv;
   c.skin_r1 = skin_r1;
+  c.bonds_at_equilibrium = initial_bonds == "equilibrium";
   return c;
 }
 
@@ -42,13 +43,13 @@ std::string RunConfig::to_json() const {
       "\"density\": {:.17g}, \"xi_crit\": {:.17g}, \"twist_convention\": {}, \"exact_tc\": {}}},\n"
       "  \"derived\": {{\"tc\": {:.17g}, \"Fc\": {:.17g}, \"delta0\": {:.17g}, \"a0\": {:.17g}, \"m\": {:.17g}, \"c0\": {:.17g}, "
       "\"k_r\": {:.17g}, \"k_s\": {:.17g}, \"k_t\": {:.17g}}},\n"
-      "  \"dt_tc\": {:.17g},\n  \"kn\": {:.17g},\n  \"cv\": {:.17g},\n  \"phi_stop\": {:.17g},\n  \"skin_r1\": {:.17g},\n"
+      "  \"initial_bonds\": {},\n  \"dt_tc\": {:.17g},\n  \"kn\": {:.17g},\n  \"cv\": {:.17g},\n  \"phi_stop\": {:.17g},\n  \"skin_r1\": {:.17g},\n"
       "  \"average_window_tc\": {:.17g},\n  \"sample_every\": {},\n  \"snapshot_phi\": [{}],\n"
       "  \"checkpoint_minutes\": {:.17g},\n  \"progress_seconds\": {:.17g},\n  \"threads\": {},\n  \"max_steps\": {}\n}}\n",
       quoted(program_version), quoted(aggregate), quoted(run_dir), n, seed, quoted(material.name), material.radius,
       material.surface_energy, material.young, material.poisson, material.density, material.xi_crit,
       quoted(to_string(material.twist)), material.time_unit == TimeUnitFormula::Exact ? "true" : "false", m.tc, m.Fc, m.delta0,
-      m.a0, m.m, m.c0, m.k_r, m.k_s, m.k_t, dt_tc, kn, cv, phi_stop, skin_r1, average_window_tc, sample_every, phis,
+      m.a0, m.m, m.c0, m.k_r, m.k_s, m.k_t, quoted(initial_bonds), dt_tc, kn, cv, phi_stop, skin_r1, average_window_tc, sample_every, phis,
       checkpoint_minutes, progress_seconds, threads, max_steps);
 }
 
@@ -71,6 +72,10 @@ RunConfig RunConfig::from_json(const std::string& text, const std::string& where
     c.material.xi_crit = m["xi_crit"].num();
     c.material.twist = twist_convention_from(m["twist_convention"].string);
     c.material.time_unit = m["exact_tc"].boolean ? TimeUnitFormula::Exact : TimeUnitFormula::Rounded095;
+    // Absent from configurations written before the option existed: those started touching.
+    c.initial_bonds = v.object.count("initial_bonds") ? v["initial_bonds"].string : "touching";
+    if (c.initial_bonds != "touching" && c.initial_bonds != "equilibrium")
+      throw std::runtime_error("initial_bonds must be \"touching\" or \"equilibrium\", got \"" + c.initial_bonds + "\"");
     c.dt_tc = v["dt_tc"].num();
     c.kn = v["kn"].num();
     c.cv = v["cv"].num();

@@ -16,6 +16,7 @@ struct RunConfig {
   MaterialInputs material;
   double dt_tc = 0.1, kn = 0.01, cv = 1e-7, phi_stop = 0.5, skin_r1 = 0.3;
   double average_window_tc = 1000;
+  std::string initial_bonds = "touching";  // or "equilibrium" (SimulationConfig::bonds_at_equilibrium)
   std::int64_t sample_every = 1;
   std::vector<double> snapshot_phi = {0.01, 0.02, 0.04, 0.1, 0.2, 0.25, 0.3, 0.4, 0.5};
   double checkpoint_minutes = 30, progress_seconds = 30;

@@ -53,13 +53,23 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
     : cfg_(config), mat_(config.material) {
   validate(positions, bonds);
   set_up_law();
+  // PHYSICS §6.5 starts from touching bonds (x = 0): each relaxes to x = 1 and releases
+  // U(0) − U(1) = 0.50 F_c δ0; the part that reaches the undamped tangential modes stays as
+  // kinetic energy for ~10⁵ t_c. Shrinking every distance by 2r1/(2r1 − δ0) = c0 puts every
+  // bond at x = 1 at once (pairs that come closer than 2r1 become contacts at the first step).
+  std::vector<Vec3> start = positions;
+  if (cfg_.bonds_at_equilibrium) {
+    Vec3 centroid;
+    for (const Vec3& x : positions) centroid += (1.0 / static_cast<double>(positions.size())) * x;
+    for (Vec3& x : start) x = centroid + (1.0 / mat_.c0) * (x - centroid);
+  }
   // PHYSICS §6.5: the box is centred on the aggregate's bounding box.
-  const Vec3 centre = bounding_box_centre(positions);
-  box_ = {cfg_.box_length > 0 ? cfg_.box_length : initial_box_length(positions, mat_.r1), cfg_.cv, mat_.tc};
+  const Vec3 centre = bounding_box_centre(start);
+  box_ = {cfg_.box_length > 0 ? cfg_.box_length : initial_box_length(start, mat_.r1), cfg_.cv, mat_.tc};
   L_ = box_.L0;
-  p_.resize(positions.size());
-  for (std::size_t k = 0; k < positions.size(); ++k) {
-    const Vec3 x = cfg_.box_length > 0 ? positions[k] : positions[k] - centre;
+  p_.resize(start.size());
+  for (std::size_t k = 0; k < start.size(); ++k) {
+    const Vec3 x = cfg_.box_length > 0 ? start[k] : start[k] - centre;
     if (!(std::fabs(x.x) < L_ / 2 && std::fabs(x.y) < L_ / 2 && std::fabs(x.z) < L_ / 2))
       throw std::invalid_argument(fmt::format("particle {} at ({:.6g}, {:.6g}, {:.6g}) m lies outside the box of edge {:.6g} m",
                                               k, x.x, x.y, x.z, L_));

@@ -28,6 +28,9 @@ struct SimulationConfig {
   int resort_every = -1;       // Morton re-sort: -1 at every rebuild, 0 never, k > 0 every k steps
   bool inelastic = true;       // PHYSICS §4.5 limits (off only in conservation tests)
   bool springs = true;         // rolling, sliding, twisting springs (off only in normal-force tests)
+  // Start the bonds at the JKR equilibrium d = 2r1 − δ0 (x = 1) instead of touching (x = 0):
+  // the aggregate is shrunk about its centroid by 1/c0 (see Simulation::Simulation).
+  bool bonds_at_equilibrium = false;
   // Loops over fewer items run on one thread (waking threads costs more than it saves).
   std::int64_t parallel_min = 2048;
 };
