@@ -19,11 +19,11 @@ std::vector<double> values_of(const TimeSeriesRow& r) {
 }
 
 const std::vector<std::string>& kinetic_pressure_columns() {
-  static const std::vector<std::string> cols = {"t_tc", "phi", "P_kin", "P_kin_box"};
+  static const std::vector<std::string> cols = {"t_tc", "phi", "P_kin", "P_kin_box", "flow_virial"};
   return cols;
 }
 
-std::vector<double> kinetic_pressure_values(const TimeSeriesRow& r) { return {r.t_tc, r.phi, r.P_kin, r.P_kin_box}; }
+std::vector<double> kinetic_pressure_values(const TimeSeriesRow& r) { return {r.t_tc, r.phi, r.P_kin, r.P_kin_box, r.flow_virial}; }
 
 std::vector<double> BlockSums::pack() const {
   return {static_cast<double>(samples), P_jkr, P_damp, P_kin, Z, n_contacts, F_mean, F_mean_pos, n_pos, t_first, t_last, P_kin_box};
@@ -73,6 +73,7 @@ TimeSeriesRow BlockAverager::close(const Simulation& sim) {
   r.P_kin = acc_.P_kin / k;
   r.P = r.P_jkr + r.P_damp + r.P_kin;
   r.P_kin_box = acc_.P_kin_box / k;
+  r.flow_virial = sim.flow_virial();
   r.Z = acc_.Z / k;
   r.n_contacts = acc_.n_contacts / k;
   r.F_mean = acc_.F_mean / k;

@@ -13,7 +13,9 @@ namespace dustdem {
 struct TimeSeriesRow {
   double t_tc, phi, L_r1, P, P_jkr, P_damp, P_kin, Z, n_contacts, F_mean, F_mean_pos, n_pos, g, g_pred;
   double E_kin, E_rot, U_normal, U_roll, U_slide, U_twist, W_damp, W_roll, W_slide, W_twist, W_break;
-  double P_kin_box;  // kinetic pressure from box-frame velocities: kinetic.csv, not timeseries.csv
+  // kinetic_pressure.csv, not timeseries.csv: the kinetic pressure from box-frame velocities
+  // and the ledger's boundary term (L̇/L) Σ m x·v at the block end.
+  double P_kin_box, flow_virial;
 };
 
 // The CSV header, exactly (README documents the units).

@@ -591,6 +591,7 @@ void Simulation::step() {
     const KickSums sums = kick();                                 // step 7
     kinetic_ = 0.5 * mat_.m * sums.v2;                            // Σ ½ m v² at n+1
     kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(sums);
+    flow_virial_ = box_.rate(t_) / L_ * mat_.m * sums.xv;
     omega2_max_ = sums.w2max;
   }
   ++step_;

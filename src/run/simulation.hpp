@@ -118,6 +118,9 @@ class Simulation {
   // Translational kinetic energy relative to the mean flow of the shrinking box (PHYSICS §7):
   // the part that is pressure. At integer steps.
   double peculiar_kinetic_energy() const { return kinetic_peculiar_; }
+  // (L̇/L) Σ m x·v [J] at integer steps: the boundary term of the energy ledger in the shrinking
+  // box, −∫P_box dV = Δ(K + U) + ΣW − Δ[(L̇/L) Σ m x·v] (see BlockAverager::close).
+  double flow_virial() const { return flow_virial_; }
   Energies energies() const;
   std::vector<ContactRecord> contact_records() const;
   Vec3 linear_momentum() const;
@@ -186,7 +189,7 @@ class Simulation {
 
   StepSums sums_;
   Dissipation lost_;
-  double kinetic_ = 0, kinetic_peculiar_ = 0;
+  double kinetic_ = 0, kinetic_peculiar_ = 0, flow_virial_ = 0;
   std::vector<KickSums> kick_blocks_;  // per-block sums of the last kick
   double omega2_max_ = 0;   // max |ω|² at the last integer step
   double torque2_max_ = 0;  // max |T|² of the last force evaluation
