@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "aggregate/aggregate.hpp"
+#include "analysis/kinetic_pressure.hpp"
 #include "engine_fixtures.hpp"
 #include "util/random.hpp"
 
@@ -218,18 +219,16 @@ TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (
       p.vz[k] = a * p.z[k] + drift.z;
     }
   };
-  // Reference: the two-pass Σ ½ m |v − a x − ū|² of the state after the step.
+  // Reference: the two-pass Σ ½ m |v − a x − ū|² of the state after the step (the analysis
+  // code; with V = 1 m³ the pressure is 2/3 of the energy).
   const auto two_pass = [&]() {
     const auto& q = sim.particles();
-    const double n = static_cast<double>(q.size()), ar = sim.box_rate() / sim.box_length();
-    Vec3 mean;
-    for (std::size_t k = 0; k < q.size(); ++k) mean += (1.0 / n) * Vec3{q.vx[k] - ar * q.x[k], q.vy[k] - ar * q.y[k], q.vz[k] - ar * q.z[k]};
-    double sum = 0;
+    std::vector<double> x, v;
     for (std::size_t k = 0; k < q.size(); ++k) {
-      const Vec3 w = Vec3{q.vx[k] - ar * q.x[k], q.vy[k] - ar * q.y[k], q.vz[k] - ar * q.z[k]} - mean;
-      sum += 0.5 * sim.config().material.m * dot(w, w);
+      x.insert(x.end(), {q.x[k], q.y[k], q.z[k]});
+      v.insert(v.end(), {q.vx[k], q.vy[k], q.vz[k]});
     }
-    return sum;
+    return 1.5 * analysis::kinetic_pressure(x, v, sim.config().material.m, sim.box_rate() / sim.box_length(), 1.0).peculiar;
   };
   const double m = sim.config().material.m;
 

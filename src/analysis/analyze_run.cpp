@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "analysis/force_statistics.hpp"
+#include "analysis/kinetic_pressure.hpp"
 #include "io/atomic_write.hpp"
 #include "io/snapshot_file.hpp"
 #include "run/run_config.hpp"
@@ -132,12 +133,18 @@ AnalysisReport analyze_run(const std::string& run_dir) {
     const double nc = static_cast<double>(s.x.size());
     // PHYSICS §8.5: relative d–F covariance, cov(d, F)/(d̄ ⟨F⟩).
     const double cov_rel = nc > 0 ? (sum_df / nc - (sum_d / nc) * (sum_f / nc)) / ((sum_d / nc) * (sum_f / nc)) : 0.0;
+    // Kinetic pressure both ways (README "Kinetic pressure"), and the contact part for scale.
+    const double V = s.L * s.L * s.L, a = -2 * cfg.cv / m.tc;
+    const KineticPressure kin = kinetic_pressure(s.position, s.velocity, m.m, a, V);
+    double virial = 0;
+    for (std::size_t k = 0; k < s.x.size(); ++k) virial += s.d[k] * (s.F_jkr[k] + s.F_damp[k]);
     stats.push_back({s.phi, nc, 2 * nc / static_cast<double>(s.n), sa.mean, sp.mean, static_cast<double>(sp.n), sa.force_free_fraction,
-                     sa.mean_bearing, sa.max_abs, dead_end_fraction(s.n, s.contact_ids), cov_rel});
+                     sa.mean_bearing, sa.max_abs, dead_end_fraction(s.n, s.contact_ids), cov_rel, virial / (3 * V), kin.box,
+                     kin.peculiar});
   }
   write_csv((out / "snapshot_stats.csv").string(),
             "phi,n_contacts,Z,F_mean_Fc,F_mean_pos_Fc,n_pos,force_free_fraction,F_mean_bearing_Fc,max_abs_F_Fc,dead_end_fraction,"
-            "cov_dF_rel",
+            "cov_dF_rel,P_contact,P_kin_box,P_kin",
             stats, rep.files);
   rep.snapshots = snaps.size();
   return rep;
