@@ -143,10 +143,13 @@ TEST_CASE("resume refuses a directory without checkpoints and a checkpoint of an
     const auto h = h5::File::create(dir + "/other/checkpoints/ckpt_10.h5");
     h.set("format", std::string("dustdem-checkpoint"));
     h.set("schema_version", std::int64_t{99});
+    h.set("program_version", std::string("0.0.9"));
   }
   CHECK_THROWS_AS(read_checkpoint(dir + "/other/checkpoints/ckpt_10.h5"), std::runtime_error);
   CHECK_THROWS_WITH(read_checkpoint(dir + "/other/checkpoints/ckpt_10.h5"), doctest::Contains("schema_version 99"));
-  CHECK_THROWS_WITH_AS(resume_run(dir + "/other", {}), doctest::Contains("no valid checkpoint"), std::runtime_error);
+  // Refused with the schema and the version that wrote it, and the checkpoint is left alone.
+  CHECK_THROWS_WITH_AS(resume_run(dir + "/other", {}), doctest::Contains("written by dustdem 0.0.9"), CheckpointSchemaError);
+  CHECK(fs::exists(dir + "/other/checkpoints/ckpt_10.h5"));
 }
 
 TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them") {

@@ -119,9 +119,12 @@ CheckpointData read_checkpoint(const std::string& path) {
   if (!h.has_attribute("format") || h.get_string("format") != "dustdem-checkpoint")
     throw std::runtime_error(fmt::format("{}: not a dustdem checkpoint", path));
   const auto version = h.get_int("schema_version");
-  if (version != kCheckpointSchemaVersion)
-    throw std::runtime_error(fmt::format("{}: checkpoint schema_version {} is not supported (this dustdem reads {})", path,
-                                         version, kCheckpointSchemaVersion));
+  if (version != kCheckpointSchemaVersion) {
+    const std::string writer = h.has_attribute("program_version") ? h.get_string("program_version") : "unknown";
+    throw CheckpointSchemaError(fmt::format("{}: checkpoint schema_version {} (written by dustdem {}) is not supported: this dustdem "
+                                            "reads schema {}; resume the run with the dustdem that wrote it",
+                                            path, version, writer, kCheckpointSchemaVersion));
+  }
   Flat f;
   std::size_t n = 0, nc = 0, ncand = 0;
   f.scalars = h.read_doubles("scalars", 1);

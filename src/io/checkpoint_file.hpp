@@ -1,10 +1,11 @@
 #pragma once
-// Checkpoints (HDF5), schema "dustdem-checkpoint" version 1: the whole EngineState in storage
+// Checkpoints (HDF5), schema "dustdem-checkpoint" version 2: the whole EngineState in storage
 // order (particles with their ids, contact slots with every spring state and the pair ids,
 // per-slot force outputs, Verlet candidates, box time and step), the block averager's
 // partial sums, the output schedule, the resolved configuration (JSON) and an FNV-1a
 // checksum over every dataset and the configuration.
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 #include "run/block_averager.hpp"
@@ -25,9 +26,15 @@ struct CheckpointData {
   std::string program_version;
 };
 
+// A well-formed checkpoint of another schema version: not corrupt, just not ours to read.
+struct CheckpointSchemaError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
 // Written atomically (temporary name, fsync, rename).
 void write_checkpoint(const std::string& path, const CheckpointData& data);
-// Throws std::runtime_error naming the file for a foreign, truncated, corrupt or other-schema file.
+// Throws std::runtime_error naming the file for a foreign, truncated or corrupt file, and
+// CheckpointSchemaError for another schema version.
 CheckpointData read_checkpoint(const std::string& path);
 
 }  // namespace dustdem

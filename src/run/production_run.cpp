@@ -255,6 +255,8 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
       data = read_checkpoint(path.string());
       used = path.string();
       break;
+    } catch (const CheckpointSchemaError&) {
+      throw;  // a valid checkpoint of another version: refuse, and leave it where it is
     } catch (const std::exception& e) {
       // Set aside (never deleted) so that "keep the last two" counts only usable checkpoints.
       const std::string aside = path.string() + ".corrupt";
