@@ -54,9 +54,9 @@ class Run:
         )
 
     def nearest_tag(self, phi):
-        if not self.snapshot_tags:
-            return None
-        return min(self.snapshot_tags, key=lambda t: abs(float(t[4:]) - phi))
+        """The snapshot written at φ (within 5 %), or None: a run stopped early has none."""
+        near = [t for t in self.snapshot_tags if abs(float(t[4:]) - phi) <= 0.05 * phi]
+        return min(near, key=lambda t: abs(float(t[4:]) - phi)) if near else None
 
 
 def save(fig, figdir, name, columns, data):
@@ -76,6 +76,9 @@ def padded(columns):
 
 def fcum_figure(curves, title, figdir, name):
     """Cumulative force distributions; curves = [(label, csv path, line style)]."""
+    if not curves:
+        print("figures.py: no snapshot for %s, skipping" % name)
+        return
     fig, ax = plt.subplots(figsize=(6, 4.5))
     cols, data = [], []
     for label, path, style in curves:
@@ -99,6 +102,7 @@ def box_snapshot(run, phi, figdir, name, slab_r1=4.0):
         return
     tag = run.nearest_tag(phi)
     if tag is None:
+        print("figures.py: %s has no snapshot at phi = %g, skipping %s" % (run.path, phi, name))
         return
     with h5py.File(os.path.join(run.path, "snapshots", tag + ".h5"), "r") as f:
         pos = f["particles/position"][...]
@@ -190,7 +194,9 @@ def main():
 
     # Fig. 6 (paper appendix): p_diff at Δ = 0.01 and 0.001 F_c, at φ = 0.1, contacts with x > 0.
     tag = main_run.nearest_tag(0.1)
-    if tag:
+    if tag is None:
+        print("figures.py: %s has no snapshot at phi = 0.1, skipping fig6_pdiff" % main_run.path)
+    else:
         fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
         cols, data = [], []
         for ax, delta in zip(axes, ("0.01", "0.001")):
