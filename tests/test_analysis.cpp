@@ -64,20 +64,26 @@ TEST_CASE("dead ends: a chain prunes away, a ring survives, a ring with a tail l
   CHECK(dead_end_fraction(5, {0, 1, 1, 2, 2, 3, 3, 0}) == doctest::Approx(0.2));
 }
 
-TEST_CASE("kinetic pressure: a pure shrinking flow plus drift is no pressure; thermal motion on top is") {
+TEST_CASE("kinetic pressure: a linear flow plus drift is no pressure; thermal motion on top is") {
   const double m = 2.0, a = -3.0, V = 10.0;
   // Four particles on a square, moving with u = a x + (1, 2, 3).
   std::vector<double> x = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0}, v(12);
   for (std::size_t k = 0; k < 4; ++k)
     for (std::size_t c = 0; c < 3; ++c) v[3 * k + c] = a * x[3 * k + c] + (c + 1.0);
-  auto p = kinetic_pressure(x, v, m, a, V);
+  auto p = kinetic_pressure(x, v, m, V);
   CHECK(std::fabs(p.peculiar) < 1e-14);
+  CHECK(p.slope[0] == doctest::Approx(a));
+  CHECK(p.slope[1] == doctest::Approx(a));
   // Box frame: Σ |v|² = Σ (a² |x|² + 2 a x·ū + |ū|²) = 4·9 + 0 + 4·14 = 92 → P = (2/3V)·½·m·92.
   CHECK(p.box == doctest::Approx(2.0 / 30.0 * 0.5 * 2.0 * 92.0));
-  // Add ±(0.5, 0, 0) to particles 0/1: thermal energy ½ m (0.25 + 0.25).
-  v[0] += 0.5;
-  v[3] -= 0.5;
-  p = kinetic_pressure(x, v, m, a, V);
+  // Add ±0.5 along x to particles 2 and 3 (both at x = 0, so no part of it is linear in x):
+  // thermal energy ½ m (0.25 + 0.25).
+  v[6] += 0.5;
+  v[9] -= 0.5;
+  p = kinetic_pressure(x, v, m, V);
   CHECK(p.peculiar == doctest::Approx(2.0 / 30.0 * 0.5 * 2.0 * 0.5));
-  CHECK_THROWS_AS(kinetic_pressure(x, {1.0, 2.0}, m, a, V), std::invalid_argument);
+  CHECK(p.slope[0] == doctest::Approx(a));
+  // An aggregate at rest has no kinetic pressure however it sits in the box.
+  CHECK(kinetic_pressure(x, std::vector<double>(12, 0.0), m, V).peculiar == 0.0);
+  CHECK_THROWS_AS(kinetic_pressure(x, {1.0, 2.0}, m, V), std::invalid_argument);
 }

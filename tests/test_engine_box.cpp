@@ -202,7 +202,7 @@ TEST_CASE("a run that blows up stops naming the step and the particle") {
 }
 
 TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (PHYSICS §7 correction)") {
-  const Aggregate agg = generate_aggregate(AggregateType::Bcca, 64, 5, 1e-7);
+  const Aggregate agg = generate_aggregate(AggregateType::Bcca, 256, 5, 1e-7);
   SimulationConfig c;
   c.cv = 1e-3;  // a = L̇/L = −2 C_v/t_c ≈ −1e7 /s: a flow of ~10 m/s across the aggregate
   c.kn = 0.01;
@@ -228,7 +228,7 @@ TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (
       x.insert(x.end(), {q.x[k], q.y[k], q.z[k]});
       v.insert(v.end(), {q.vx[k], q.vy[k], q.vz[k]});
     }
-    return 1.5 * analysis::kinetic_pressure(x, v, sim.config().material.m, sim.box_rate() / sim.box_length(), 1.0).peculiar;
+    return 1.5 * analysis::kinetic_pressure(x, v, sim.config().material.m, 1.0).peculiar;
   };
   const double m = sim.config().material.m;
 
@@ -237,7 +237,7 @@ TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (
   sim.refresh_forces();
   sim.step();
   CAPTURE(sim.kinetic_energy());
-  CHECK(sim.kinetic_energy() > 0.5 * m * 64 * 2000);  // |drift|² = 3800 (m/s)²
+  CHECK(sim.kinetic_energy() > 0.5 * m * 256 * 2000);  // |drift|² = 3800 (m/s)²
   CHECK(sim.peculiar_kinetic_energy() < 1e-4 * sim.kinetic_energy());
   CHECK(sim.peculiar_kinetic_energy() == doctest::Approx(two_pass()).epsilon(1e-8));
 
@@ -246,10 +246,11 @@ TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (
   sim.refresh_forces();
   sim.step();
   double thermal = 0;
-  for (std::size_t k = 0; k < 64; ++k) {
+  for (std::size_t k = 0; k < 256; ++k) {
     const double w = 5.0 * (1.0 + 0.1 * static_cast<double>(k / 2));
     thermal += 0.5 * m * 1.25 * w * w;
   }
   CHECK(sim.peculiar_kinetic_energy() == doctest::Approx(two_pass()).epsilon(1e-8));
+  // The fitted flow takes up the thermal motion's chance correlation with x: ~1/N per axis.
   CHECK(sim.peculiar_kinetic_energy() == doctest::Approx(thermal).epsilon(0.02));
 }

@@ -48,6 +48,9 @@ class Run:
             sys.exit("figures.py: %s has no analysis/ (run `dustdem analyze %s` first)" % (path, path))
         self.analysis = analysis
         self.series = read_csv(os.path.join(analysis, "series.csv"))
+        # Written since dustdem 0.2.0: the box-frame kinetic pressure beside the flow-relative one.
+        kinetic = os.path.join(path, "kinetic_pressure.csv")
+        self.kinetic = read_csv(kinetic) if os.path.exists(kinetic) else None
         self.dissipation = read_csv(os.path.join(analysis, "dissipation.csv"))
         self.snapshot_tags = sorted(
             f[len("fcum_all_"):-4] for f in os.listdir(analysis) if f.startswith("fcum_all_phi_")
@@ -220,11 +223,17 @@ def main():
     s = main_run.series
     for key, style in (("P", "k-"), ("P_jkr", "b--"), ("P_damp", "g:"), ("P_kin", "r-.")):
         ax.loglog(s["phi"], [max(abs(v), 1e-30) for v in s[key]], style, label="|%s|" % key)
+    cols, data = ["phi", "P", "P_jkr", "P_damp", "P_kin"], [s["phi"], s["P"], s["P_jkr"], s["P_damp"], s["P_kin"]]
+    k = main_run.kinetic
+    if k is not None and len(k["phi"]) == len(s["phi"]):
+        ax.loglog(k["phi"], k["P_kin_box"], color="orange", lw=0.8, label="P_kin from box-frame v (not in P)")
+        cols.append("P_kin_box")
+        data.append(k["P_kin_box"])
     ax.set_xlabel("filling factor phi")
     ax.set_ylabel("pressure [Pa]")
     ax.legend()
     ax.set_title("Virial pressure and its parts, " + main_run.label)
-    save(fig, out, "pressure", ["phi", "P", "P_jkr", "P_damp", "P_kin"], [s["phi"], s["P"], s["P_jkr"], s["P_damp"], s["P_kin"]])
+    save(fig, out, "pressure", cols, data)
 
     # Dissipation channels.
     fig, ax = plt.subplots(figsize=(6, 4.5))

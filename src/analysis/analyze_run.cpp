@@ -134,8 +134,8 @@ AnalysisReport analyze_run(const std::string& run_dir) {
     // PHYSICS §8.5: relative d–F covariance, cov(d, F)/(d̄ ⟨F⟩).
     const double cov_rel = nc > 0 ? (sum_df / nc - (sum_d / nc) * (sum_f / nc)) / ((sum_d / nc) * (sum_f / nc)) : 0.0;
     // Kinetic pressure both ways (README "Kinetic pressure"), and the contact part for scale.
-    const double V = s.L * s.L * s.L, a = -2 * cfg.cv / m.tc;
-    const KineticPressure kin = kinetic_pressure(s.position, s.velocity, m.m, a, V);
+    const double V = s.L * s.L * s.L;
+    const KineticPressure kin = kinetic_pressure(s.position, s.velocity, m.m, V);
     double virial = 0;
     for (std::size_t k = 0; k < s.x.size(); ++k) virial += s.d[k] * (s.F_jkr[k] + s.F_damp[k]);
     stats.push_back({s.phi, nc, 2 * nc / static_cast<double>(s.n), sa.mean, sp.mean, static_cast<double>(sp.n), sa.force_free_fraction,

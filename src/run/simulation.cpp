@@ -272,41 +272,50 @@ Simulation::KickSums Simulation::kick() {
   // Fixed blocks: the sums (kinetic energies) do not depend on the thread count.
 #pragma omp parallel for schedule(static) if (blocks > cfg_.parallel_min / kBlock)
   for (std::int64_t blk = 0; blk < blocks; ++blk) {
-    double v2 = 0, w2max = 0, xv = 0, x2 = 0, svx = 0, svy = 0, svz = 0, sx = 0, sy = 0, sz = 0;
+    double vvx = 0, vvy = 0, vvz = 0, xvx = 0, xvy = 0, xvz = 0, xxx = 0, xxy = 0, xxz = 0;
+    double svx = 0, svy = 0, svz = 0, sx = 0, sy = 0, sz = 0, w2max = 0;
     const std::int64_t end = std::min(n, (blk + 1) * kBlock);
-#pragma omp simd reduction(+ : v2, xv, x2, svx, svy, svz, sx, sy, sz) reduction(max : w2max)
+#pragma omp simd reduction(+ : vvx, vvy, vvz, xvx, xvy, xvz, xxx, xxy, xxz, svx, svy, svz, sx, sy, sz) reduction(max : w2max)
     for (std::int64_t k = blk * kBlock; k < end; ++k) {
       vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];
       wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
-      v2 += vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
-      xv += px[k] * vx[k] + py[k] * vy[k] + pz[k] * vz[k];
-      x2 += px[k] * px[k] + py[k] * py[k] + pz[k] * pz[k];
+      vvx += vx[k] * vx[k]; vvy += vy[k] * vy[k]; vvz += vz[k] * vz[k];
+      xvx += px[k] * vx[k]; xvy += py[k] * vy[k]; xvz += pz[k] * vz[k];
+      xxx += px[k] * px[k]; xxy += py[k] * py[k]; xxz += pz[k] * pz[k];
       svx += vx[k]; svy += vy[k]; svz += vz[k];
       sx += px[k]; sy += py[k]; sz += pz[k];
       const double w2 = wx[k] * wx[k] + wy[k] * wy[k] + wz[k] * wz[k];
       w2max = w2 > w2max ? w2 : w2max;
     }
-    kick_blocks_[static_cast<std::size_t>(blk)] = {v2, w2max, xv, x2, {svx, svy, svz}, {sx, sy, sz}};
+    kick_blocks_[static_cast<std::size_t>(blk)] = {
+        {vvx, vvy, vvz}, {xvx, xvy, xvz}, {xxx, xxy, xxz}, {svx, svy, svz}, {sx, sy, sz}, w2max};
   }
   KickSums out;
   for (const KickSums& b : kick_blocks_) {
-    out.v2 += b.v2;
-    out.w2max = std::max(out.w2max, b.w2max);
+    out.vv += b.vv;
     out.xv += b.xv;
-    out.x2 += b.x2;
-    out.v = out.v + b.v;
-    out.x = out.x + b.x;
+    out.xx += b.xx;
+    out.v += b.v;
+    out.x += b.x;
+    out.w2max = std::max(out.w2max, b.w2max);
   }
   return out;
 }
 
 double Simulation::peculiar_v2(const KickSums& s) const {
   // PHYSICS §7 (correction): the kinetic pressure is carried by the velocities relative to the
-  // mean flow u(x) = (L̇/L) x + ū of the homogeneously shrinking box, w = v − u, with ū chosen
-  // so that Σ w = 0. Σ|w|² = Σ|v − a x|² − |Σ(v − a x)|²/N with a = L̇/L = −2 C_v/t_c.
-  const double a = box_.rate(t_) / L_;
-  const Vec3 mean_flow = s.v - a * s.x;
-  const double total = s.v2 - 2 * a * s.xv + a * a * s.x2 - dot(mean_flow, mean_flow) / static_cast<double>(p_.size());
+  // mean flow. In the shrinking box that flow is linear, u_c(x) = α_c x_c + β_c per axis: α = L̇/L
+  // once the network deforms with the box, ≈ 0 while an unpercolated aggregate ignores it. So
+  // the flow is the least-squares fit of v_c on x_c, and Σ|w|² the residual of that fit:
+  // Σ_c [S_vv − N v̄² − (S_xv − N x̄ v̄)²/(S_xx − N x̄²)]. It removes 6 of 3N degrees of freedom.
+  const double n = static_cast<double>(p_.size());
+  double total = 0;
+  const double vv[3] = {s.vv.x, s.vv.y, s.vv.z}, xv[3] = {s.xv.x, s.xv.y, s.xv.z}, xx[3] = {s.xx.x, s.xx.y, s.xx.z};
+  const double sv[3] = {s.v.x, s.v.y, s.v.z}, sx[3] = {s.x.x, s.x.y, s.x.z};
+  for (int c = 0; c < 3; ++c) {
+    const double var_v = vv[c] - sv[c] * sv[c] / n, cov = xv[c] - sx[c] * sv[c] / n, var_x = xx[c] - sx[c] * sx[c] / n;
+    total += var_v - (var_x > 0 ? cov * cov / var_x : 0.0);
+  }
   return std::max(total, 0.0);
 }
 
@@ -589,9 +598,9 @@ void Simulation::step() {
   {
     auto t = timers_.time(Phase::Kick);
     const KickSums sums = kick();                                 // step 7
-    kinetic_ = 0.5 * mat_.m * sums.v2;                            // Σ ½ m v² at n+1
+    kinetic_ = 0.5 * mat_.m * (sums.vv.x + sums.vv.y + sums.vv.z);  // Σ ½ m v² at n+1
     kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(sums);
-    flow_virial_ = box_.rate(t_) / L_ * mat_.m * sums.xv;
+    flow_virial_ = box_.rate(t_) / L_ * mat_.m * (sums.xv.x + sums.xv.y + sums.xv.z);
     omega2_max_ = sums.w2max;
   }
   ++step_;

@@ -115,8 +115,8 @@ class Simulation {
   const StepSums& sums() const { return sums_; }
   const Dissipation& dissipation() const { return lost_; }
   double kinetic_energy() const { return kinetic_; }  // translational, box frame, at integer steps
-  // Translational kinetic energy relative to the mean flow of the shrinking box (PHYSICS §7):
-  // the part that is pressure. At integer steps.
+  // Translational kinetic energy relative to the mean (linear) flow in the shrinking box
+  // (PHYSICS §7, see peculiar_v2): the part that is pressure. At integer steps.
   double peculiar_kinetic_energy() const { return kinetic_peculiar_; }
   // (L̇/L) Σ m x·v [J] at integer steps: the boundary term of the energy ledger in the shrinking
   // box, −∫P_box dV = Δ(K + U) + ΣW − Δ[(L̇/L) Σ m x·v] (see BlockAverager::close).
@@ -136,12 +136,9 @@ class Simulation {
   void validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const;
   void set_up_law();
   std::vector<std::vector<double>*> slot_outputs();
-  struct KickSums {
-    double v2 = 0;     // Σ |v|² after the kick
-    double w2max = 0;  // max |ω|² after the kick
-    double xv = 0;     // Σ x·v
-    double x2 = 0;     // Σ |x|²
-    Vec3 v, x;         // Σ v, Σ x
+  struct KickSums {  // after the kick, per axis: Σ v_c², Σ x_c v_c, Σ x_c², Σ v_c, Σ x_c
+    Vec3 vv, xv, xx, v, x;
+    double w2max = 0;  // max |ω|²
   };
   KickSums kick();
   double peculiar_v2(const KickSums& s) const;
