@@ -112,12 +112,13 @@ AnalysisReport analyze_run(const std::string& run_dir) {
     const SnapshotData s = read_snapshot(path.string());
     const std::string tag = path.stem().string();  // phi_0.100
     std::vector<double> all, pos;
-    double sum_d = 0, sum_f = 0, sum_df = 0;
+    double sum_d = 0, sum_f = 0, sum_df = 0, virial = 0;
     for (std::size_t k = 0; k < s.x.size(); ++k) {
       const double f = s.F_jkr[k] / s.Fc;
       all.push_back(f);
       if (s.x[k] > 0) pos.push_back(f);
       sum_d += s.d[k]; sum_f += s.F_jkr[k]; sum_df += s.d[k] * s.F_jkr[k];
+      virial += s.d[k] * (s.F_jkr[k] + s.F_damp[k]);  // PHYSICS §7, contact part
     }
     for (const auto& [set, forces] : {std::pair{"all", &all}, std::pair{"pos", &pos}}) {
       std::vector<std::vector<double>> cum;
@@ -136,8 +137,6 @@ AnalysisReport analyze_run(const std::string& run_dir) {
     // Kinetic pressure both ways (README "Kinetic pressure"), and the contact part for scale.
     const double V = s.L * s.L * s.L;
     const KineticPressure kin = kinetic_pressure(s.position, s.velocity, m.m, V);
-    double virial = 0;
-    for (std::size_t k = 0; k < s.x.size(); ++k) virial += s.d[k] * (s.F_jkr[k] + s.F_damp[k]);
     stats.push_back({s.phi, nc, 2 * nc / static_cast<double>(s.n), sa.mean, sp.mean, static_cast<double>(sp.n), sa.force_free_fraction,
                      sa.mean_bearing, sa.max_abs, dead_end_fraction(s.n, s.contact_ids), cov_rel, virial / (3 * V), kin.box,
                      kin.peculiar});
