@@ -153,7 +153,7 @@ def main():
         if tag is not None:
             for subset, style, what in (("all", "-", "all"), ("pos", "--", "x > 0")):
                 curves.append(("%s, %s" % (tag, what), os.path.join(main_run.analysis, "fcum_%s_%s.csv" % (subset, tag)), style))
-    fcum_figure(curves, "Fig. 2: cumulative distribution of contact forces", out, "fig2_fcum")
+    fcum_figure(curves, "Fig. 2: cumulative distribution of contact forces, " + main_run.label, out, "fig2_fcum")
 
     # Fig. 3: ⟨F⟩(φ).
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -208,7 +208,7 @@ def main():
             ax.set_xlabel("F / F_c")
             ax.set_ylabel("p_diff [1/F_c]")
             ax.set_xlim(-0.3, 0.3)
-            ax.set_title("Delta = %s F_c, %s, x > 0" % (delta, tag))
+            ax.set_title("%s: Delta = %s F_c, %s, x > 0" % (main_run.label, delta, tag), fontsize=10)
             cols += ["F_Fc_d" + delta, "p_diff_d" + delta]
             data += [d["F_Fc"], d["p_diff"]]
         save(fig, out, "fig6_pdiff", cols, padded(data))
