@@ -35,6 +35,14 @@ for k in 10 12 14 16 18; do
 done
 
 echo "== compressed workloads (cached fast compression of 2^12, C_v = 1e-5)"
+# A cache written by a dustdem with another checkpoint schema cannot be read: make it anew.
+for ckpt in "$cache"/compressed/checkpoints/ckpt_*.h5; do
+  if [ -f "$ckpt" ] && ! "$dustdem" bench --checkpoint "$ckpt" --steps 1 --threads 1 > /dev/null 2>&1; then
+    echo "cached $ckpt is not readable by this dustdem: remaking the compressed workloads"
+    rm -rf "$cache/compressed"
+    break
+  fi
+done
 if [ ! -d "$cache/compressed/checkpoints" ]; then
   "$dustdem" compress "$cache/agg_4096.h5" -o "$cache/compressed" --cv 1e-5 --kn 0.1 --phi-stop 0.3 \
     --snapshot-phi 0.1,0.3 --progress-seconds 60 --force > "$cache/compressed.log" 2>&1
