@@ -182,4 +182,23 @@ TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them
                         "pdiff_all_d0.01_phi_0.020.csv", "pdiff_pos_d0.001_phi_0.020.csv"})
     CHECK(fs::exists(dir + "/run/analysis/" + f));
   CHECK_THROWS_WITH_AS(analysis::analyze_run(dir), doctest::Contains("no config.json"), std::runtime_error);
+
+  // The time series of a run still writing it may end inside a row: that row alone is left out.
+  const std::string series = slurp(dir + "/run/timeseries.csv");
+  const std::size_t last_row = series.rfind('\n', series.size() - 2) + 1;
+  auto write_series = [&](const std::string& text) { std::ofstream(dir + "/run/timeseries.csv", std::ios::binary) << text; };
+  write_series(series.substr(0, last_row + 7));
+  const auto cut = analysis::analyze_run(dir + "/run");
+  CHECK(cut.unfinished_last_row);
+  CHECK(cut.series_rows == rep.series_rows - 1);
+  CHECK_FALSE(rep.unfinished_last_row);
+  // Anything else malformed is one error naming the file, line, column and value.
+  const std::size_t row3 = [&] { std::size_t p = 0; for (int k = 0; k < 3; ++k) p = series.find('\n', p) + 1; return p; }();
+  write_series(series.substr(0, row3) + "0.5x" + series.substr(series.find(',', row3)));
+  CHECK_THROWS_WITH_AS(analysis::analyze_run(dir + "/run"), doctest::Contains("timeseries.csv: line 4, column 't_tc': '0.5x' is not a number"),
+                       std::runtime_error);
+  write_series(series.substr(0, row3) + "1,2,3\n" + series.substr(row3));
+  CHECK_THROWS_WITH_AS(analysis::analyze_run(dir + "/run"), doctest::Contains("timeseries.csv: line 4 has 3 fields, the header has 25"),
+                       std::runtime_error);
+  write_series(series);
 }

@@ -1,6 +1,7 @@
 #include "analysis/analyze_run.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -35,25 +36,49 @@ struct Table {
   }
 };
 
-// Rows with the wrong number of fields (a run writing its last line) are skipped.
-Table read_csv(const std::string& path) {
-  std::ifstream in(path);
+// Strict reader for timeseries.csv: a run that is still going may have written part of its
+// last line (the file then does not end in a newline), and that line alone is set aside;
+// any other row with a wrong field count or a field that is not a number is an error naming
+// the file, line, column and value (NaN and inf, which a run may write, are numbers here).
+Table read_csv(const std::string& path, bool& unfinished_last_line) {
+  std::ifstream in(path, std::ios::binary);
   if (!in) throw std::runtime_error(fmt::format("{}: cannot read", path));
+  std::stringstream buf;
+  buf << in.rdbuf();
+  const std::string text = buf.str();
+  if (text.empty()) throw std::runtime_error(fmt::format("{}: empty file", path));
+  unfinished_last_line = text.back() != '\n';
   Table t;
-  std::string line;
-  if (!std::getline(in, line)) throw std::runtime_error(fmt::format("{}: empty file", path));
-  std::stringstream hs(line);
-  for (std::string c; std::getline(hs, c, ',');) t.columns.push_back(c);
-  while (std::getline(in, line)) {
-    std::vector<double> r;
-    std::stringstream ss(line);
-    try {
-      for (std::string c; std::getline(ss, c, ',');) r.push_back(std::stod(c));
-    } catch (const std::exception&) {
+  std::size_t pos = 0, line_no = 0;
+  while (pos < text.size()) {
+    const std::size_t eol = text.find('\n', pos);
+    if (eol == std::string::npos) break;  // the unfinished last line
+    const std::string line = text.substr(pos, eol - pos);
+    pos = eol + 1;
+    ++line_no;
+    std::vector<std::string> fields;
+    for (std::size_t a = 0;;) {
+      const std::size_t comma = line.find(',', a);
+      fields.push_back(line.substr(a, comma == std::string::npos ? std::string::npos : comma - a));
+      if (comma == std::string::npos) break;
+      a = comma + 1;
+    }
+    if (line_no == 1) {
+      t.columns = fields;
       continue;
     }
-    if (r.size() == t.columns.size()) t.rows.push_back(r);
+    if (fields.size() != t.columns.size())
+      throw std::runtime_error(fmt::format("{}: line {} has {} fields, the header has {}", path, line_no, fields.size(), t.columns.size()));
+    std::vector<double> r(fields.size());
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const std::string& f = fields[k];
+      const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), r[k]);
+      if (f.empty() || ec != std::errc() || end != f.data() + f.size())
+        throw std::runtime_error(fmt::format("{}: line {}, column '{}': '{}' is not a number", path, line_no, t.columns[k], f));
+    }
+    t.rows.push_back(std::move(r));
   }
+  if (t.columns.empty()) throw std::runtime_error(fmt::format("{}: no complete header line", path));
   return t;
 }
 
@@ -87,7 +112,7 @@ AnalysisReport analyze_run(const std::string& run_dir) {
 
   // Time series: ⟨F⟩, g with both predictions, ⟨Z⟩ with the law, P and its parts, dissipation.
   if (fs::exists(dir / "timeseries.csv")) {
-    const Table t = read_csv((dir / "timeseries.csv").string());
+    const Table t = read_csv((dir / "timeseries.csv").string(), rep.unfinished_last_row);
     std::vector<std::vector<double>> series, diss;
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
       const double phi = t.at(r, "phi"), Z = t.at(r, "Z"), g = t.at(r, "g"), gp = t.at(r, "g_pred");

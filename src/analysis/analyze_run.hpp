@@ -9,6 +9,7 @@ namespace dustdem::analysis {
 struct AnalysisReport {
   std::vector<std::string> files;  // written
   std::size_t snapshots = 0, series_rows = 0;
+  bool unfinished_last_row = false;  // timeseries.csv ended inside a row (a run writing it): that row was left out
 };
 
 AnalysisReport analyze_run(const std::string& run_dir);

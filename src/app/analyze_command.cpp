@@ -13,6 +13,8 @@ void add_analyze_command(CLI::App& app) {
   cmd->add_option("run_dir", *run_dir, "run directory (running, stopped or finished)")->required();
   cmd->callback([run_dir] {
     const auto rep = analysis::analyze_run(*run_dir);
+    if (rep.unfinished_last_row)
+      spdlog::warn("{}/timeseries.csv ends inside a row (a run still writing it?): that row was left out", *run_dir);
     spdlog::info("analysed {} time-series rows and {} snapshots; wrote {} files to {}/analysis", rep.series_rows, rep.snapshots,
                  rep.files.size(), *run_dir);
   });
