@@ -40,8 +40,14 @@ def write_csv(path, columns, data):
 class Run:
     def __init__(self, path):
         self.path = path
-        with open(os.path.join(path, "config.json")) as f:
-            self.config = json.load(f)
+        config = os.path.join(path, "config.json")
+        if not os.path.isfile(config):
+            sys.exit("figures.py: %s has no config.json (not a dustdem run directory)" % path)
+        try:
+            with open(config) as f:
+                self.config = json.load(f)
+        except (OSError, ValueError) as e:
+            sys.exit("figures.py: %s: cannot read: %s" % (config, e))
         self.label = "%s N=%d Cv=%g" % (self.config["material"]["name"], self.config["n"], self.config["cv"])
         analysis = os.path.join(path, "analysis")
         if not os.path.isdir(analysis):
