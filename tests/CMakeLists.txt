@@ -22,3 +22,8 @@ dustdem_test(test_engine_box test_engine_box.cpp)
 dustdem_test(test_production test_production.cpp)
 dustdem_test(test_compression_physics test_compression_physics.cpp)
 dustdem_test(test_analysis test_analysis.cpp)
+
+# tools/figures.py on a tiny run (needs /usr/bin/python3 with matplotlib and h5py: tools/setup.sh).
+add_test(NAME test_figures
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
+                 ${CMAKE_BINARY_DIR}/test_scratch/figures)
