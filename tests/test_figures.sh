@@ -18,8 +18,9 @@ for f in fig1_box_phi0.04 fig1_box_phi0.10 fig2_fcum fig3_mean_force fig4_g fig5
   for ext in png pdf csv; do [ -s "figs/$f.$ext" ] || fail "figs/$f.$ext missing or empty"; done
 done
 # The overlay figures carry both runs, in the plot data and the CSV behind it.
-head -1 figs/fig4_g.csv | grep -q "glass" || fail "fig4_g.csv has no glass column: $(head -1 figs/fig4_g.csv)"
-head -1 figs/fig7_fcum_runs.csv | grep -q "ice" || fail "fig7_fcum_runs.csv has no ice column"
+for f in fig3_mean_force fig4_g fig5_Z fig7_fcum_runs; do
+  for m in ice glass; do head -1 figs/$f.csv | grep -q "$m" || fail "$f.csv has no $m column: $(head -1 figs/$f.csv)"; done
+done
 # Not a run directory: one line naming it, exit 1, no traceback.
 set +e
 /usr/bin/python3 "$figures" no_such_run -o figs2 > bad.log 2>&1

@@ -169,7 +169,8 @@ def main():
     ax.set_ylabel("|<F>| / F_c")
     ax.legend()
     ax.set_title("Fig. 3: mean contact force")
-    save(fig, out, "fig3_mean_force", ["phi", "F_mean_Fc"], [main_run.series["phi"], main_run.series["F_mean_Fc"]])
+    save(fig, out, "fig3_mean_force", [c + "_" + r.label for r in runs for c in ("phi", "F_mean_Fc")],
+         padded([r.series[c] for r in runs for c in ("phi", "F_mean_Fc")]))
 
     # Fig. 4: g(φ) with 4c0/(<Z>φ), every run on one plot.
     fig, ax = plt.subplots(figsize=(6, 4.5))
@@ -180,8 +181,9 @@ def main():
         ax.loglog(phi, [r.series["g"][k] for k in keep], "o", ms=3, label="g, " + r.label)
         ax.loglog(phi, [r.series["g_pred"][k] for k in keep], "-", label="4c0/(<Z>phi), " + r.label)
         ax.loglog(phi, [r.series["g_pred_law"][k] for k in keep], ":", label="4c0/(Z_law phi), " + r.label)
-        cols += ["phi_" + r.label, "g_" + r.label, "g_pred_" + r.label]
-        data += [phi, [r.series["g"][k] for k in keep], [r.series["g_pred"][k] for k in keep]]
+        cols += ["phi_" + r.label, "g_" + r.label, "g_pred_" + r.label, "g_pred_law_" + r.label]
+        data += [phi, [r.series["g"][k] for k in keep], [r.series["g_pred"][k] for k in keep],
+                 [r.series["g_pred_law"][k] for k in keep]]
     ax.set_xlabel("filling factor phi")
     ax.set_ylabel("g = <F> / (pi r1^2 P)")
     ax.legend(fontsize=7)
@@ -199,7 +201,8 @@ def main():
     ax.set_ylabel("<Z>")
     ax.legend()
     ax.set_title("Fig. 5: coordination number")
-    save(fig, out, "fig5_Z", ["phi", "Z", "Z_law"], [main_run.series["phi"], main_run.series["Z"], main_run.series["Z_law"]])
+    save(fig, out, "fig5_Z", [c + "_" + r.label for r in runs for c in ("phi", "Z", "Z_law")],
+         padded([r.series[c] for r in runs for c in ("phi", "Z", "Z_law")]))
 
     # Fig. 6 (paper appendix): p_diff at Δ = 0.01 and 0.001 F_c, at φ = 0.1, contacts with x > 0.
     tag = main_run.nearest_tag(0.1)
