@@ -1,0 +1,80 @@
+#!/usr/bin/python3
+"""Table of P(variant)/P(base) per phi from the runs of tools/convergence.sh (PHYSICS §10.9 ◆).
+
+P is the block pressure of timeseries.csv averaged over the blocks within 5 % of each phi
+(interpolated between the two nearest blocks where none is that close).
+The seed-to-seed scatter of the base runs is printed beside it: a ratio closer to 1 than that
+scatter cannot be resolved with these seeds.
+"""
+import argparse
+import csv
+import os
+import statistics
+import sys
+
+PHIS = (0.05, 0.1, 0.15, 0.2, 0.25, 0.29)
+WINDOW = 0.05  # blocks within 5 % of phi are averaged
+
+
+def block_pressure(run_dir):
+    path = os.path.join(run_dir, "timeseries.csv")
+    if not os.path.isfile(path):
+        sys.exit("convergence_table.py: %s is missing (has the run started?)" % path)
+    with open(path, newline="") as f:
+        rows = [r for r in csv.DictReader(f)]
+    pts = sorted((float(r["phi"]), float(r["P"])) for r in rows if r.get("P"))
+    out = {}
+    for phi in PHIS:
+        near = [p for f, p in pts if abs(f / phi - 1) < WINDOW]
+        if near:
+            out[phi] = statistics.fmean(near)
+            continue
+        # Blocks coarser than the window (fast C_v): interpolate between the bracketing two.
+        out[phi] = None
+        for (f0, p0), (f1, p1) in zip(pts, pts[1:]):
+            if f0 <= phi <= f1:
+                out[phi] = p0 + (p1 - p0) * (phi - f0) / (f1 - f0)
+                break
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("out")
+    ap.add_argument("--seeds", required=True)
+    ap.add_argument("--other-kn", required=True)
+    args = ap.parse_args()
+    seeds = args.seeds.split()
+    variants = (("half_cv", "C_v halved", 0.10), ("kn_" + args.other_kn, "k_n = " + args.other_kn, 0.10), ("half_dt", "dt halved", 0.02))
+    base = {s: block_pressure(os.path.join(args.out, "seed%s_base" % s)) for s in seeds}
+    print("| phi | base P [Pa], mean over seeds | seed scatter (max/min − 1) | " +
+          " | ".join("%s: P/P_base per seed (mean) [PHYSICS bound]" % label for _, label, _ in variants) + " |")
+    print("|---" * (3 + len(variants)) + "|")
+    worst = {v: 0.0 for v, _, _ in variants}
+    for phi in PHIS:
+        bp = [base[s][phi] for s in seeds if base[s][phi] is not None]
+        if not bp:
+            continue
+        scatter = max(bp) / min(bp) - 1 if min(bp) > 0 else float("nan")
+        cells = []
+        for v, _, bound in variants:
+            ratios = []
+            for s in seeds:
+                p = block_pressure(os.path.join(args.out, "seed%s_%s" % (s, v)))[phi]
+                if p is not None and base[s][phi]:
+                    ratios.append(p / base[s][phi])
+            if ratios:
+                mean = statistics.fmean(ratios)
+                worst[v] = max(worst[v], abs(mean - 1))
+                cells.append("%s (%.3f) [%s %g %%]" % (" ".join("%.3f" % r for r in ratios), mean,
+                                                         "within" if abs(mean - 1) < bound else "OUTSIDE", 100 * bound))
+            else:
+                cells.append("–")
+        print("| %.2f | %.4g | %.3f | %s |" % (phi, statistics.fmean(bp), scatter, " | ".join(cells)))
+    print()
+    for v, label, bound in variants:
+        print("%s: largest |mean ratio − 1| = %.3f (PHYSICS §10.9 bound %g)" % (label, worst[v], bound))
+
+
+if __name__ == "__main__":
+    main()
