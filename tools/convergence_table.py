@@ -3,8 +3,8 @@
 
 P is the block pressure of timeseries.csv averaged over the blocks within 5 % of each phi
 (interpolated between the two nearest blocks where none is that close).
-The seed-to-seed scatter of the base runs is printed beside it: a ratio closer to 1 than that
-scatter cannot be resolved with these seeds.
+The seed-to-seed scatter of the base runs is printed beside it, and each mean ratio carries its
+standard error over the seeds: a difference smaller than the noise cannot be resolved.
 """
 import argparse
 import csv
@@ -48,9 +48,10 @@ def main():
     variants = (("half_cv", "C_v halved", 0.10), ("kn_" + args.other_kn, "k_n = " + args.other_kn, 0.10), ("half_dt", "dt halved", 0.02))
     base = {s: block_pressure(os.path.join(args.out, "seed%s_base" % s)) for s in seeds}
     print("| phi | base P [Pa], mean over seeds | seed scatter (max/min − 1) | " +
-          " | ".join("%s: P/P_base per seed (mean) [PHYSICS bound]" % label for _, label, _ in variants) + " |")
+          " | ".join("%s (bound %g %%): P/P_base per seed → mean ± s.e." % (label, 100 * b) for _, label, b in variants) + " |")
     print("|---" * (3 + len(variants)) + "|")
     worst = {v: 0.0 for v, _, _ in variants}
+    worst_se = {v: 0.0 for v, _, _ in variants}
     for phi in PHIS:
         bp = [base[s][phi] for s in seeds if base[s][phi] is not None]
         if not bp:
@@ -65,15 +66,25 @@ def main():
                     ratios.append(p / base[s][phi])
             if ratios:
                 mean = statistics.fmean(ratios)
+                # Standard error of the mean ratio over seeds: the chaotic run-to-run scatter.
+                se = statistics.stdev(ratios) / len(ratios) ** 0.5 if len(ratios) > 1 else float("nan")
                 worst[v] = max(worst[v], abs(mean - 1))
-                cells.append("%s (%.3f) [%s %g %%]" % (" ".join("%.3f" % r for r in ratios), mean,
-                                                         "within" if abs(mean - 1) < bound else "OUTSIDE", 100 * bound))
+                worst_se[v] = max(worst_se[v], se)
+                if abs(mean - 1) < bound and not 2 * se > bound:
+                    verdict = "within"
+                elif abs(mean - 1) <= 2 * se:
+                    verdict = "not resolved"  # consistent with 1, but the noise exceeds the bound
+                else:
+                    verdict = "OUTSIDE"
+                cells.append("%s → %.3f ± %.3f, %s" % (" ".join("%.3f" % r for r in ratios), mean, se, verdict))
             else:
                 cells.append("–")
         print("| %.2f | %.4g | %.3f | %s |" % (phi, statistics.fmean(bp), scatter, " | ".join(cells)))
     print()
     for v, label, bound in variants:
-        print("%s: largest |mean ratio − 1| = %.3f (PHYSICS §10.9 bound %g)" % (label, worst[v], bound))
+        print("%s: largest |mean ratio − 1| = %.3f, largest s.e. %.3f (PHYSICS §10.9 bound %g)" % (label, worst[v], worst_se[v], bound))
+    print("verdicts: within = mean within the bound and 2 s.e. below it; not resolved = mean within 2 s.e. of 1 "
+          "but the noise exceeds the bound (more seeds or a larger N needed); OUTSIDE = mean beyond both")
 
 
 if __name__ == "__main__":
