@@ -40,12 +40,13 @@ run_one() {  # AGG RUN_DIR CV KN DT
   local agg=$1 dir=$2 cv=$3 kn=$4 dt=$5
   if [ -f "$dir/run.log" ] && grep -q "reached phi_stop" "$dir/run.log"; then echo "kept   $dir"; return; fi
   if [ -n "$(ls "$dir"/checkpoints/ckpt_*.h5 2>/dev/null)" ]; then
-    "$dustdem" --log-level warn resume "$dir" --threads 1
+    "$dustdem" resume "$dir" --threads 1 --max-steps 0 > "$dir.out" 2>&1  # lift a step limit of the first start
   else
-    "$dustdem" --log-level warn compress "$agg" -o "$dir" --material "$material" --cv "$cv" --kn "$kn" --dt "$dt" \
-      --phi-stop "$phi_stop" --threads 1 --force
+    "$dustdem" compress "$agg" -o "$dir" --material "$material" --cv "$cv" --kn "$kn" --dt "$dt" \
+      --phi-stop "$phi_stop" --threads 1 --force > "$dir.out" 2>&1
   fi
-  echo "done   $dir (C_v = $cv, k_n = $kn, dt = $dt t_c)"
+  if grep -q "reached phi_stop" "$dir/run.log"; then echo "done   $dir (C_v = $cv, k_n = $kn, dt = $dt t_c)"
+  else echo "NOT FINISHED $dir: $(tail -n 1 "$dir.out")"; fi
 }
 export -f run_one
 export dustdem material phi_stop
