@@ -201,4 +201,14 @@ TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them
   CHECK_THROWS_WITH_AS(analysis::analyze_run(dir + "/run"), doctest::Contains("timeseries.csv: line 4 has 3 fields, the header has 25"),
                        std::runtime_error);
   write_series(series);
+  // A corrupt snapshot stops the analysis with its name and leaves the previous analysis/ whole.
+  // (The time series loses a row first, so a half-done analysis would show in series.csv.)
+  analysis::analyze_run(dir + "/run");
+  const std::string before = slurp(dir + "/run/analysis/series.csv");
+  write_series(series.substr(0, last_row));
+  fs::resize_file(snap, fs::file_size(snap) / 2);
+  CHECK_THROWS_WITH_AS(analysis::analyze_run(dir + "/run"), doctest::Contains("phi_0.020.h5"), std::exception);
+  CHECK(slurp(dir + "/run/analysis/series.csv") == before);
+  CHECK(fs::exists(dir + "/run/analysis/fcum_all_phi_0.020.csv"));
+  CHECK_FALSE(fs::exists(dir + "/run/analysis.partial"));
 }

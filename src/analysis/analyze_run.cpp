@@ -96,19 +96,8 @@ void write_csv(const std::string& path, const std::string& header, const std::ve
   written.push_back(path);
 }
 
-}  // namespace
-
-AnalysisReport analyze_run(const std::string& run_dir) {
-  const fs::path dir(run_dir);
-  std::ifstream cfg_in(dir / "config.json");
-  if (!cfg_in) throw std::runtime_error(fmt::format("{}: no config.json (not a dustdem run directory)", run_dir));
-  std::stringstream cfg_text;
-  cfg_text << cfg_in.rdbuf();
-  const RunConfig cfg = RunConfig::from_json(cfg_text.str(), (dir / "config.json").string());
-  const Material m = Material::from(cfg.material);
-  const fs::path out = dir / "analysis";
-  fs::create_directories(out);
-  AnalysisReport rep;
+// Reads the run's files and writes every analysis CSV into out.
+void write_analysis(const fs::path& dir, const Material& m, const fs::path& out, AnalysisReport& rep) {
 
   // Time series: ⟨F⟩, g with both predictions, ⟨Z⟩ with the law, P and its parts, dissipation.
   if (fs::exists(dir / "timeseries.csv")) {
@@ -171,6 +160,36 @@ AnalysisReport analyze_run(const std::string& run_dir) {
             "cov_dF_rel,P_contact,P_kin_box,P_kin",
             stats, rep.files);
   rep.snapshots = snaps.size();
+}
+
+}  // namespace
+
+AnalysisReport analyze_run(const std::string& run_dir) {
+  const fs::path dir(run_dir);
+  std::ifstream cfg_in(dir / "config.json");
+  if (!cfg_in) throw std::runtime_error(fmt::format("{}: no config.json (not a dustdem run directory)", run_dir));
+  std::stringstream cfg_text;
+  cfg_text << cfg_in.rdbuf();
+  const RunConfig cfg = RunConfig::from_json(cfg_text.str(), (dir / "config.json").string());
+  const Material m = Material::from(cfg.material);
+  // Everything goes into analysis.partial/ and is swapped in at the end: a bad input met half
+  // way (a corrupt snapshot) leaves the previous analysis/ as it was, never a mix of the two.
+  const fs::path out = dir / "analysis", staging = dir / "analysis.partial", old = dir / "analysis.old";
+  fs::remove_all(staging);
+  fs::create_directories(staging);
+  AnalysisReport rep;
+  try {
+    write_analysis(dir, m, staging, rep);
+  } catch (...) {
+    std::error_code ignored;
+    fs::remove_all(staging, ignored);
+    throw;
+  }
+  fs::remove_all(old);
+  if (fs::exists(out)) fs::rename(out, old);
+  fs::rename(staging, out);
+  fs::remove_all(old);
+  for (auto& f : rep.files) f = (out / fs::path(f).filename()).string();
   return rep;
 }
 
