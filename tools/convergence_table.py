@@ -14,6 +14,9 @@ import sys
 
 PHIS = (0.05, 0.1, 0.15, 0.2, 0.25, 0.29)
 WINDOW = 0.05  # blocks within 5 % of phi are averaged
+# Two-sided 95 % Student t quantiles by degrees of freedom (seeds − 1): with three seeds the
+# interval is ±4.3 s.e., not ±2.
+T95 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26}
 
 
 def block_pressure(run_dir):
@@ -70,9 +73,10 @@ def main():
                 se = statistics.stdev(ratios) / len(ratios) ** 0.5 if len(ratios) > 1 else float("nan")
                 worst[v] = max(worst[v], abs(mean - 1))
                 worst_se[v] = max(worst_se[v], se)
-                if abs(mean - 1) < bound and not 2 * se > bound:
+                half = T95.get(len(ratios) - 1, 2.0) * se  # 95 % half-width of the mean
+                if abs(mean - 1) + half < bound:
                     verdict = "within"
-                elif abs(mean - 1) <= 2 * se:
+                elif abs(mean - 1) <= half:
                     verdict = "not resolved"  # consistent with 1, but the noise exceeds the bound
                 else:
                     verdict = "OUTSIDE"
@@ -83,8 +87,9 @@ def main():
     print()
     for v, label, bound in variants:
         print("%s: largest |mean ratio − 1| = %.3f, largest s.e. %.3f (PHYSICS §10.9 bound %g)" % (label, worst[v], worst_se[v], bound))
-    print("verdicts: within = mean within the bound and 2 s.e. below it; not resolved = mean within 2 s.e. of 1 "
-          "but the noise exceeds the bound (more seeds or a larger N needed); OUTSIDE = mean beyond both")
+    print("verdicts (95 % interval of the mean over seeds, Student t): within = the whole interval inside the bound; "
+          "not resolved = the interval holds 1 but reaches past the bound (more seeds or a larger N needed); "
+          "OUTSIDE = the interval excludes 1 and reaches past the bound (a real effect, not shown to be within it)")
 
 
 if __name__ == "__main__":
