@@ -67,10 +67,12 @@ def main():
                 p = block_pressure(os.path.join(args.out, "seed%s_%s" % (s, v)))[phi]
                 if p is not None and base[s][phi]:
                     ratios.append(p / base[s][phi])
-            if ratios:
+            if len(ratios) == 1:
+                cells.append("%.3f (one seed: no interval)" % ratios[0])
+            elif ratios:
                 mean = statistics.fmean(ratios)
                 # Standard error of the mean ratio over seeds: the chaotic run-to-run scatter.
-                se = statistics.stdev(ratios) / len(ratios) ** 0.5 if len(ratios) > 1 else float("nan")
+                se = statistics.stdev(ratios) / len(ratios) ** 0.5
                 worst[v] = max(worst[v], abs(mean - 1))
                 worst_se[v] = max(worst_se[v], se)
                 half = T95.get(len(ratios) - 1, 2.0) * se  # 95 % half-width of the mean
