@@ -99,7 +99,7 @@ def fcum_figure(curves, title, figdir, name):
     ax.set_ylabel("f_cum(< F)")
     ax.set_xlim(-0.2, 0.2)
     ax.legend(fontsize=8)
-    ax.set_title(title)
+    ax.set_title(title, fontsize=10)
     save(fig, figdir, name, cols, padded(data))
 
 
@@ -159,7 +159,7 @@ def main():
         if tag is not None:
             for subset, style, what in (("all", "-", "all"), ("pos", "--", "x > 0")):
                 curves.append(("%s, %s" % (tag, what), os.path.join(main_run.analysis, "fcum_%s_%s.csv" % (subset, tag)), style))
-    fcum_figure(curves, "Fig. 2: cumulative distribution of contact forces, " + main_run.label, out, "fig2_fcum")
+    fcum_figure(curves, "Fig. 2: cumulative distribution of contact forces\n" + main_run.label, out, "fig2_fcum")
 
     # Fig. 3: ⟨F⟩(φ).
     fig, ax = plt.subplots(figsize=(6, 4.5))
