@@ -49,7 +49,10 @@ def main():
     args = ap.parse_args()
     seeds = args.seeds.split()
     variants = (("half_cv", "C_v halved", 0.10), ("kn_" + args.other_kn, "k_n = " + args.other_kn, 0.10), ("half_dt", "dt halved", 0.02))
-    base = {s: block_pressure(os.path.join(args.out, "seed%s_base" % s)) for s in seeds}
+    # Each run's timeseries.csv is read once, for every phi at a time.
+    pressure = {(s, v): block_pressure(os.path.join(args.out, "seed%s_%s" % (s, v)))
+                for s in seeds for v in ["base"] + [v for v, _, _ in variants]}
+    base = {s: pressure[(s, "base")] for s in seeds}
     print("| phi | base P [Pa], mean over seeds | seed scatter (max/min − 1) | " +
           " | ".join("%s (bound %g %%): P/P_base per seed → mean ± s.e." % (label, 100 * b) for _, label, b in variants) + " |")
     print("|---" * (3 + len(variants)) + "|")
@@ -64,7 +67,7 @@ def main():
         for v, _, bound in variants:
             ratios = []
             for s in seeds:
-                p = block_pressure(os.path.join(args.out, "seed%s_%s" % (s, v)))[phi]
+                p = pressure[(s, v)][phi]
                 if p is not None and base[s][phi]:
                     ratios.append(p / base[s][phi])
             if len(ratios) == 1:
