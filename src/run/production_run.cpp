@@ -227,7 +227,7 @@ RunOutcome start_run(const RunConfig& config, bool force) {
     throw std::invalid_argument(fmt::format("--phi-stop {} is not above the starting filling factor {:.6g}", cfg.phi_stop,
                                             sim.filling_factor()));
   if (force) {
-    for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis"}) fs::remove_all(dir / old);
+    for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis", "analysis.partial", "analysis.old"}) fs::remove_all(dir / old);
   }
   fs::create_directories(dir / "checkpoints");
   fs::create_directories(dir / "snapshots");
