@@ -3,23 +3,24 @@
 // corrections and the three springs (PHYSICS §2-§4, in the order of §5 steps 5-6).
 // Pure function of explicit inputs; the engine's loop gathers inputs from the SoA arrays.
 #include "damping.hpp"
-#include "jkr.hpp"
+#include "normal_law.hpp"
 #include "quaternion.hpp"
 #include "tangential.hpp"
 #include "vec3.hpp"
 
 namespace dustdem {
 
-struct ContactLaw {
-  double two_r1 = 0;        // contact forms at d ≤ 2r1
-  double inv_delta0 = 0;    // x = (2r1 − d)/δ0
-  double Fc = 0;
+// The whole contact model: a normal law (a policy type, see normal_law.hpp), the damping and
+// the three springs.
+template <class NormalLaw>
+struct ContactModel {
+  NormalLaw normal;
   double damping = 0;       // k_n m / t_c [kg/s]
   double dt = 0;
   tangential::Params springs;
   bool inelastic = true;    // PHYSICS §4.5 limits on (off only for conservation tests)
-  const jkr::YTable* table = nullptr;
 };
+using ContactLaw = ContactModel<JkrNormalLaw>;
 
 struct ContactInput {
   Vec3 r;          // x_a − x_b − s L (minimum image) [m]
@@ -43,17 +44,19 @@ struct ContactOutput {
   bool broken = false;  // x < x_break: the contact must be deleted; no force
 };
 
-[[gnu::always_inline]] inline ContactOutput evaluate_contact(const ContactLaw& law, const ContactInput& in, ContactState& st) {
+template <class NormalLaw>
+[[gnu::always_inline]] inline ContactOutput evaluate_contact(const ContactModel<NormalLaw>& law, const ContactInput& in,
+                                                             ContactState& st) {
   ContactOutput out;
   const double d = norm(in.r);
   out.d = d;
-  out.x = (law.two_r1 - d) * law.inv_delta0;
-  if (out.x < jkr::x_break) {  // PHYSICS §2: deleted below x_break, y(x) never evaluated there
+  out.x = law.normal.compression(d);
+  if (law.normal.breaks(out.x)) {  // PHYSICS §2: deleted below x_break, y(x) never evaluated there
     out.broken = true;
     return out;
   }
   const Vec3 n_c = (1.0 / d) * in.r;
-  out.F_jkr = law.Fc * law.table->z(out.x);
+  out.F_jkr = law.normal.force(out.x);
   out.F_damp = damping::normal_force(law.damping, dot(in.v, n_c));  // PHYSICS §3
   // PHYSICS §4.3 twisting, with ω^{n+1/2} and the mid-step normal.
   st.phi += tangential::twist_increment(in.w_a, in.w_b, st.n_prev, n_c, law.dt);

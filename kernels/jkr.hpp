@@ -85,12 +85,9 @@ class YTable {
   // y(x) for x_break ≤ x (x below x_break is clamped to the breaking point).
   double y(double x) const {
     if (x > x_max_) return y_closed_form(x);
-    return y_in_table(x);
+    return interpolate(coefficients(), inv_h_, last_, x);
   }
   double z(double x) const { return z_of_y(y(x)); }
-
-  // Table branch only (caller guarantees x ≤ x_max); branch-free.
-  double y_in_table(double x) const { return interpolate(coefficients(), inv_h_, last_, x); }
 
   // z for a batch, vectorized; out-of-table entries are fixed up after the vector loop.
   void z_batch(const double* __restrict x, double* __restrict z, std::size_t count) const {

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "util/json_reader.hpp"
-#include "run/simulation.hpp"
+#include "engine/simulation.hpp"
 
 namespace fixtures {
 

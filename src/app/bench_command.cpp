@@ -13,7 +13,7 @@
 #include "io/aggregate_file.hpp"
 #include "io/checkpoint_file.hpp"
 #include "run/run_config.hpp"
-#include "run/simulation.hpp"
+#include "engine/simulation.hpp"
 
 namespace dustdem::app {
 

@@ -1,6 +1,8 @@
 #include "io/checkpoint_file.hpp"
 
+#include <algorithm>
 #include <cstring>
+#include <span>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -20,96 +22,196 @@ class Fnv1a {
   }
   template <class T>
   void add(const std::vector<T>& v) { add(v.data(), v.size() * sizeof(T)); }
-  std::uint64_t value() const { return h_; }
+  std::int64_t value() const {
+    std::int64_t stored;
+    std::memcpy(&stored, &h_, sizeof stored);
+    return stored;
+  }
 
  private:
   std::uint64_t h_ = 0xcbf29ce484222325ull;
 };
 
-std::vector<double*> particle_columns(Particles& p) {
-  return {p.x.data(), p.y.data(), p.z.data(), p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(),
-          p.qw.data(), p.qx.data(), p.qy.data(), p.qz.data(), p.fx.data(), p.fy.data(), p.fz.data(), p.tx.data(), p.ty.data(), p.tz.data()};
-}
-constexpr std::size_t kParticleColumns = 19;
+std::string path_in(std::string_view group, std::string_view name) { return fmt::format("{}/{}", group, name); }
 
-std::vector<std::vector<double>*> contact_columns(ContactMap& c) {
-  return {&c.bax, &c.bay, &c.baz, &c.bbx, &c.bby, &c.bbz, &c.phi, &c.npx, &c.npy, &c.npz};
-}
-constexpr std::size_t kContactColumns = 10;
-
-// All datasets of a checkpoint as flat vectors, in the order the checksum reads them.
-struct Flat {
-  std::vector<double> scalars, particles, contacts, slot_outputs, sums, lost, block;
-  std::vector<std::int64_t> counters, ids, pairs, candidates, progress;
-
-  std::uint64_t checksum(const std::string& config) const {
-    Fnv1a h;
-    h.add(scalars); h.add(particles); h.add(contacts); h.add(slot_outputs); h.add(sums); h.add(lost); h.add(block);
-    h.add(counters); h.add(ids); h.add(pairs); h.add(candidates); h.add(progress);
-    h.add(config.data(), config.size());
-    return h.value();
+// Writes datasets and feeds each one to the checksum, in the order written.
+class Writer {
+ public:
+  Writer(const h5::File& h, Fnv1a& sum) : h_(h), sum_(sum) {}
+  template <class T>
+  void write(const std::string& name, const std::vector<T>& v, std::size_t cols = 1) {
+    h_.write(name, v, cols);
+    sum_.add(v);
   }
+  // One dataset per field of a record's table: column arrays, or length-1 scalars.
+  template <class R, class T>
+  void columns(std::string_view group, const R& rec, std::span<const Field<R, std::vector<T>>> table) {
+    for (const auto& f : table) write(path_in(group, f.name), rec.*f.member);
+  }
+  template <class R, class T>
+  void scalars(std::string_view group, const R& rec, std::span<const Field<R, T>> table) {
+    for (const auto& f : table) write(path_in(group, f.name), std::vector<T>{rec.*f.member});
+  }
+
+ private:
+  const h5::File& h_;
+  Fnv1a& sum_;
 };
 
-Flat flatten(const CheckpointData& d) {
-  Flat f;
-  EngineState e = d.engine;  // copy: the column helpers take non-const references
-  f.scalars = {e.L0, e.t, e.L, e.L_build, e.drift_bound, e.kinetic, e.kinetic_peculiar};
-  f.counters = {e.step, e.rebuilds, e.sums.n_positive};
-  const std::size_t n = e.particles.size(), nc = e.contacts.size();
-  const auto pcols = particle_columns(e.particles);
-  f.particles.resize(n * kParticleColumns);
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t c = 0; c < kParticleColumns; ++c) f.particles[k * kParticleColumns + c] = pcols[c][k];
-  f.ids = e.particles.id;
-  const auto ccols = contact_columns(e.contacts);
-  f.contacts.resize(nc * kContactColumns);
-  f.slot_outputs.resize(nc * EngineState::kSlotOutputs);
-  f.pairs.resize(nc * 3);
-  for (std::size_t s = 0; s < nc; ++s) {
-    for (std::size_t c = 0; c < kContactColumns; ++c) f.contacts[s * kContactColumns + c] = (*ccols[c])[s];
-    for (int c = 0; c < EngineState::kSlotOutputs; ++c) f.slot_outputs[s * EngineState::kSlotOutputs + c] = e.slot_outputs[c][s];
-    f.pairs[3 * s] = e.contacts.a[s];
-    f.pairs[3 * s + 1] = e.contacts.b[s];
-    std::int64_t key;
-    std::memcpy(&key, &e.contacts.key[s], sizeof key);
-    f.pairs[3 * s + 2] = key;
+// Reads datasets by name, checks their lengths, feeds the checksum in the writer's order.
+class Reader {
+ public:
+  Reader(const h5::File& h, Fnv1a& sum) : h_(h), sum_(sum) {}
+  template <class T>
+  std::vector<T> read(const std::string& name, std::size_t cols = 1) {
+    std::vector<T> v;
+    if constexpr (std::is_same_v<T, double>) v = h_.read_doubles(name, cols);
+    else v = h_.read_int64s(name, cols);
+    sum_.add(v);
+    return v;
   }
-  for (const auto& c : e.candidates) f.candidates.insert(f.candidates.end(), {c.a, c.b});
-  f.sums = {e.sums.virial_jkr, e.sums.virial_damp, e.sums.force_jkr, e.sums.force_positive};
-  f.lost = {e.lost.damp, e.lost.roll, e.lost.slide, e.lost.twist, e.lost.breaking, e.lost.snap_in};
-  f.block = d.block.pack();
-  f.progress = {d.next_snapshot, d.timeseries_bytes, d.kinetic_bytes};
-  return f;
+  template <class T>
+  std::vector<T> read_rows(const std::string& name, std::size_t rows, std::size_t cols = 1) {
+    auto v = read<T>(name, cols);
+    if (v.size() != rows * cols)
+      throw std::runtime_error(fmt::format("{}: dataset '{}' has {} rows, expected {}", h_.path(), name, v.size() / cols, rows));
+    return v;
+  }
+  // Reads every column of a table; all must have the same length, which is returned.
+  template <class R, class T>
+  std::size_t columns(std::string_view group, R& rec, std::span<const Field<R, std::vector<T>>> table,
+                      std::vector<std::string> also = {}) {
+    auto names = names_of(table);
+    names.insert(names.end(), also.begin(), also.end());
+    expect_exactly(group, names);
+    std::size_t rows = 0;
+    for (const auto& f : table) {
+      const std::string name = path_in(group, f.name);
+      rec.*f.member = &f == table.data() ? read<T>(name) : read_rows<T>(name, rows);
+      rows = (rec.*f.member).size();
+    }
+    return rows;
+  }
+  template <class R, class T>
+  void scalars(std::string_view group, R& rec, std::span<const Field<R, T>> table, std::vector<std::string> also = {}) {
+    auto names = names_of(table);
+    names.insert(names.end(), also.begin(), also.end());
+    expect_exactly(group, names);
+    for (const auto& f : table) rec.*f.member = read_rows<T>(path_in(group, f.name), 1)[0];
+  }
+  // The group holds exactly these datasets (a missing or a foreign one names itself).
+  void expect_exactly(std::string_view group, std::vector<std::string> names) const {
+    const auto present = h_.list(std::string(group));
+    for (const auto& n : names)
+      if (std::find(present.begin(), present.end(), n) == present.end())
+        throw std::runtime_error(fmt::format("{}: missing dataset '{}/{}'", h_.path(), group, n));
+    for (const auto& n : present)
+      if (std::find(names.begin(), names.end(), n) == names.end())
+        throw std::runtime_error(fmt::format("{}: unexpected dataset '{}/{}' (not in schema {})", h_.path(), group, n,
+                                             kCheckpointSchemaVersion));
+  }
+
+ private:
+  template <class Table>
+  static std::vector<std::string> names_of(const Table& table) {
+    std::vector<std::string> out;
+    for (const auto& f : table) out.emplace_back(f.name);
+    return out;
+  }
+  const h5::File& h_;
+  Fnv1a& sum_;
+};
+
+constexpr const char* kGroups[] = {"particles", "contacts", "slot_outputs", "scalars", "counters",
+                                   "sums",      "dissipation", "block_sums", "progress"};
+
+std::vector<std::int64_t> widen(const std::vector<std::int32_t>& v) { return {v.begin(), v.end()}; }
+
+// Every dataset in one fixed order: the checksum depends on it.
+void write_all(Writer& w, const CheckpointData& d) {
+  const EngineState& e = d.engine;
+  w.columns<Particles, double>("particles", e.particles, kParticleFields);
+  w.write("particles/id", e.particles.id);
+  w.columns<ContactMap, double>("contacts", e.contacts, kContactFields);
+  w.write("contacts/index_a", widen(e.contacts.a));
+  w.write("contacts/index_b", widen(e.contacts.b));
+  w.columns<SlotOutputs, double>("slot_outputs", e.slot_outputs, kSlotOutputFields);
+  std::vector<std::int64_t> cand;
+  for (const auto& c : e.candidates) cand.insert(cand.end(), {c.a, c.b});
+  w.write("candidates", cand, 2);
+  w.scalars<EngineState, double>("scalars", e, kEngineScalarFields);
+  w.scalars<EngineState, std::int64_t>("counters", e, kEngineCounterFields);
+  w.scalars<StepSums, double>("sums", e.sums, kStepSumFields);
+  w.scalars<StepSums, std::int64_t>("sums", e.sums, kStepSumCounterFields);
+  w.scalars<Dissipation, double>("dissipation", e.lost, kDissipationFields);
+  w.scalars<BlockSums, std::int64_t>("block_sums", d.block, kBlockSumCounterFields);
+  w.scalars<BlockSums, double>("block_sums", d.block, kBlockSumFields);
+  w.scalars<CheckpointData, std::int64_t>("progress", d, kCheckpointProgressFields);
+}
+
+std::vector<std::int32_t> narrow_indices(const std::vector<std::int64_t>& v, std::size_t n, const std::string& where) {
+  std::vector<std::int32_t> out(v.size());
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    if (v[k] < 0 || static_cast<std::size_t>(v[k]) >= n)
+      throw std::runtime_error(fmt::format("{}: entry {} = {} names no particle (there are {})", where, k, v[k], n));
+    out[k] = static_cast<std::int32_t>(v[k]);
+  }
+  return out;
+}
+
+template <class R, class T>
+std::vector<std::string> names_in(std::span<const Field<R, T>> table) {
+  std::vector<std::string> out;
+  for (const auto& f : table) out.emplace_back(f.name);
+  return out;
+}
+
+// The mirror of write_all, dataset for dataset.
+void read_all(Reader& r, CheckpointData& d, const std::string& path) {
+  EngineState& e = d.engine;
+  const std::size_t n = r.columns<Particles, double>("particles", e.particles, kParticleFields, {"id"});
+  e.particles.id = r.read_rows<std::int64_t>("particles/id", n);
+  const std::size_t nc = r.columns<ContactMap, double>("contacts", e.contacts, kContactFields, {"index_a", "index_b"});
+  e.contacts.a = narrow_indices(r.read_rows<std::int64_t>("contacts/index_a", nc), n, path + ": contacts/index_a");
+  e.contacts.b = narrow_indices(r.read_rows<std::int64_t>("contacts/index_b", nc), n, path + ": contacts/index_b");
+  e.contacts.key.resize(nc);
+  for (std::size_t s = 0; s < nc; ++s) e.contacts.key[s] = pair_key(e.particles.id[e.contacts.a[s]], e.particles.id[e.contacts.b[s]]);
+  const std::size_t ns = r.columns<SlotOutputs, double>("slot_outputs", e.slot_outputs, kSlotOutputFields);
+  if (ns != nc) throw std::runtime_error(fmt::format("{}: slot_outputs have {} rows for {} contacts", path, ns, nc));
+  e.slot_outputs.broken.assign(nc, 0);
+  const auto cand = r.read<std::int64_t>("candidates", 2);
+  const auto cand_index = narrow_indices(cand, n, path + ": candidates");
+  for (std::size_t k = 0; k + 1 < cand_index.size(); k += 2) e.candidates.push_back({cand_index[k], cand_index[k + 1]});
+  r.scalars<EngineState, double>("scalars", e, kEngineScalarFields);
+  r.scalars<EngineState, std::int64_t>("counters", e, kEngineCounterFields);
+  const auto sum_counters = names_in<StepSums, std::int64_t>(kStepSumCounterFields);
+  const auto sum_values = names_in<StepSums, double>(kStepSumFields);
+  r.scalars<StepSums, double>("sums", e.sums, kStepSumFields, sum_counters);
+  r.scalars<StepSums, std::int64_t>("sums", e.sums, kStepSumCounterFields, sum_values);
+  r.scalars<Dissipation, double>("dissipation", e.lost, kDissipationFields);
+  const auto block_values = names_in<BlockSums, double>(kBlockSumFields);
+  const auto block_counters = names_in<BlockSums, std::int64_t>(kBlockSumCounterFields);
+  r.scalars<BlockSums, std::int64_t>("block_sums", d.block, kBlockSumCounterFields, block_values);
+  r.scalars<BlockSums, double>("block_sums", d.block, kBlockSumFields, block_counters);
+  r.scalars<CheckpointData, std::int64_t>("progress", d, kCheckpointProgressFields);
 }
 
 }  // namespace
 
 void write_checkpoint(const std::string& path, const CheckpointData& data) {
-  const Flat f = flatten(data);
   write_atomically(path, /*overwrite=*/true, [&](const std::string& tmp) {
     const auto h = h5::File::create(tmp);
-    h.write("scalars", f.scalars, 1);
-    h.write("counters", f.counters, 1);
-    h.write("particles", f.particles, kParticleColumns);
-    h.write("ids", f.ids, 1);
-    h.write("contacts", f.contacts, kContactColumns);
-    h.write("slot_outputs", f.slot_outputs, EngineState::kSlotOutputs);
-    h.write("pairs", f.pairs, 3);
-    h.write("candidates", f.candidates, 2);
-    h.write("sums", f.sums, 1);
-    h.write("dissipation", f.lost, 1);
-    h.write("block_sums", f.block, 1);
-    h.write("progress", f.progress, 1);
+    for (const char* g : kGroups) h.create_group(g);
+    Fnv1a sum;
+    Writer w(h, sum);
+    write_all(w, data);
+    sum.add(data.config_json.data(), data.config_json.size());
     h.set("format", std::string("dustdem-checkpoint"));
     h.set("schema_version", kCheckpointSchemaVersion);
     h.set("program_version", data.program_version);
     h.set("config_json", data.config_json);
     h.set("step", data.engine.step);
-    const std::uint64_t sum = f.checksum(data.config_json);
-    std::int64_t stored;
-    std::memcpy(&stored, &sum, sizeof stored);
-    h.set("checksum", stored);
+    h.set("checksum", sum.value());
     h.flush();
   });
 }
@@ -125,59 +227,17 @@ CheckpointData read_checkpoint(const std::string& path) {
                                             "reads schema {}; resume the run with the dustdem that wrote it",
                                             path, version, writer, kCheckpointSchemaVersion));
   }
-  Flat f;
-  std::size_t n = 0, nc = 0, ncand = 0;
-  f.scalars = h.read_doubles("scalars", 1);
-  f.counters = h.read_int64s("counters", 1);
-  f.particles = h.read_doubles("particles", kParticleColumns, &n);
-  f.ids = h.read_int64s("ids", 1);
-  f.contacts = h.read_doubles("contacts", kContactColumns, &nc);
-  f.slot_outputs = h.read_doubles("slot_outputs", EngineState::kSlotOutputs);
-  f.pairs = h.read_int64s("pairs", 3);
-  f.candidates = h.read_int64s("candidates", 2, &ncand);
-  f.sums = h.read_doubles("sums", 1);
-  f.lost = h.read_doubles("dissipation", 1);
-  f.block = h.read_doubles("block_sums", 1);
-  f.progress = h.read_int64s("progress", 1);
+  std::vector<std::string> groups(std::begin(kGroups), std::end(kGroups));
+  groups.emplace_back("candidates");
+  Fnv1a sum;
+  Reader r(h, sum);
+  r.expect_exactly("/", groups);
   CheckpointData d;
+  read_all(r, d, path);
   d.config_json = h.get_string("config_json");
   d.program_version = h.get_string("program_version");
-  const std::uint64_t sum = f.checksum(d.config_json);
-  std::int64_t expected;
-  std::memcpy(&expected, &sum, sizeof expected);
-  if (h.get_int("checksum") != expected) throw std::runtime_error(fmt::format("{}: checksum mismatch (corrupt checkpoint)", path));
-  if (f.scalars.size() != 7 || f.counters.size() != 3 || f.ids.size() != n || f.slot_outputs.size() != nc * EngineState::kSlotOutputs ||
-      f.pairs.size() != nc * 3 || f.sums.size() != 4 || f.lost.size() != 6 || f.progress.size() != 3)
-    throw std::runtime_error(fmt::format("{}: inconsistent dataset sizes", path));
-
-  EngineState& e = d.engine;
-  e.L0 = f.scalars[0]; e.t = f.scalars[1]; e.L = f.scalars[2]; e.L_build = f.scalars[3]; e.drift_bound = f.scalars[4]; e.kinetic = f.scalars[5];
-  e.kinetic_peculiar = f.scalars[6];
-  e.step = f.counters[0]; e.rebuilds = f.counters[1]; e.sums.n_positive = f.counters[2];
-  e.particles.resize(n);
-  const auto pcols = particle_columns(e.particles);
-  for (std::size_t k = 0; k < n; ++k)
-    for (std::size_t c = 0; c < kParticleColumns; ++c) pcols[c][k] = f.particles[k * kParticleColumns + c];
-  e.particles.id = f.ids;
-  auto ccols = contact_columns(e.contacts);
-  for (auto* col : ccols) col->resize(nc);
-  for (auto& v : e.slot_outputs) v.resize(nc);
-  e.contacts.a.resize(nc); e.contacts.b.resize(nc); e.contacts.key.resize(nc);
-  for (std::size_t s = 0; s < nc; ++s) {
-    for (std::size_t c = 0; c < kContactColumns; ++c) (*ccols[c])[s] = f.contacts[s * kContactColumns + c];
-    for (int c = 0; c < EngineState::kSlotOutputs; ++c) e.slot_outputs[c][s] = f.slot_outputs[s * EngineState::kSlotOutputs + c];
-    e.contacts.a[s] = static_cast<std::int32_t>(f.pairs[3 * s]);
-    e.contacts.b[s] = static_cast<std::int32_t>(f.pairs[3 * s + 1]);
-    std::memcpy(&e.contacts.key[s], &f.pairs[3 * s + 2], sizeof(std::uint64_t));
-  }
-  for (std::size_t k = 0; k < ncand; ++k)
-    e.candidates.push_back({static_cast<std::int32_t>(f.candidates[2 * k]), static_cast<std::int32_t>(f.candidates[2 * k + 1])});
-  e.sums.virial_jkr = f.sums[0]; e.sums.virial_damp = f.sums[1]; e.sums.force_jkr = f.sums[2]; e.sums.force_positive = f.sums[3];
-  e.lost = {f.lost[0], f.lost[1], f.lost[2], f.lost[3], f.lost[4], f.lost[5]};
-  d.block = BlockSums::unpack(f.block);
-  d.next_snapshot = f.progress[0];
-  d.timeseries_bytes = f.progress[1];
-  d.kinetic_bytes = f.progress[2];
+  sum.add(d.config_json.data(), d.config_json.size());
+  if (h.get_int("checksum") != sum.value()) throw std::runtime_error(fmt::format("{}: checksum mismatch (corrupt checkpoint)", path));
   return d;
 }
 

@@ -1,20 +1,23 @@
 #pragma once
-// Checkpoints (HDF5), schema "dustdem-checkpoint" version 2: the whole EngineState in storage
-// order (particles with their ids, contact slots with every spring state and the pair ids,
-// per-slot force outputs, Verlet candidates, box time and step), the block averager's
-// partial sums, the output schedule, the resolved configuration (JSON) and an FNV-1a
-// checksum over every dataset and the configuration.
+// Checkpoints (HDF5), schema "dustdem-checkpoint" version 3: every field of the engine state
+// (src/state/engine_state.hpp) as its own dataset, written and read by name from the records'
+// field tables — particles/<field>, contacts/<field>, slot_outputs/<field>, scalars/<name>,
+// counters/<name>, sums/<name>, dissipation/<name>, block_sums/<name>, progress/<name>, plus
+// particles/id, contacts/{index_a,index_b} (storage indices) and candidates [M,2] — with the resolved
+// configuration (JSON) and an FNV-1a checksum over every dataset and the configuration.
+// A missing or unexpected dataset is an error naming it.
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 
-#include "run/block_averager.hpp"
-#include "run/simulation.hpp"
+#include "state/block_sums.hpp"
+#include "state/engine_state.hpp"
 
 namespace dustdem {
 
 // 2: the peculiar kinetic energy joined the scalars, kinetic_pressure.csv the progress (PHYSICS §7).
-inline constexpr std::int64_t kCheckpointSchemaVersion = 2;
+// 3: one dataset per field, read by name (was: column blocks read by position).
+inline constexpr std::int64_t kCheckpointSchemaVersion = 3;
 
 struct CheckpointData {
   EngineState engine;
@@ -26,6 +29,12 @@ struct CheckpointData {
   std::string program_version;
 };
 
+inline constexpr Field<CheckpointData, std::int64_t> kCheckpointProgressFields[] = {
+    {"next_snapshot", "1", &CheckpointData::next_snapshot},
+    {"timeseries_bytes", "B", &CheckpointData::timeseries_bytes},
+    {"kinetic_bytes", "B", &CheckpointData::kinetic_bytes},
+};
+
 // A well-formed checkpoint of another schema version: not corrupt, just not ours to read.
 struct CheckpointSchemaError : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -33,8 +42,8 @@ struct CheckpointSchemaError : std::runtime_error {
 
 // Written atomically (temporary name, fsync, rename).
 void write_checkpoint(const std::string& path, const CheckpointData& data);
-// Throws std::runtime_error naming the file for a foreign, truncated or corrupt file, and
-// CheckpointSchemaError for another schema version.
+// Throws std::runtime_error naming the file (and the dataset) for a foreign, truncated or
+// corrupt file, and CheckpointSchemaError for another schema version.
 CheckpointData read_checkpoint(const std::string& path);
 
 }  // namespace dustdem

@@ -50,7 +50,21 @@ void File::create_group(const std::string& name) const {
   H5Gclose(g);
 }
 
-bool File::has(const std::string& name) const { return H5Lexists(id(), name.c_str(), H5P_DEFAULT) > 0; }
+std::vector<std::string> File::list(const std::string& group) const {
+  if (H5Lexists(id(), group.c_str(), H5P_DEFAULT) <= 0) fail(fmt::format("missing group '{}'", group));
+  H5G_info_t info;
+  if (H5Gget_info_by_name(id(), group.c_str(), &info, H5P_DEFAULT) < 0) fail(fmt::format("'{}' is not a group", group));
+  std::vector<std::string> names;
+  for (hsize_t k = 0; k < info.nlinks; ++k) {
+    const ssize_t len = H5Lget_name_by_idx(id(), group.c_str(), H5_INDEX_NAME, H5_ITER_INC, k, nullptr, 0, H5P_DEFAULT);
+    if (len < 0) fail(fmt::format("cannot list group '{}'", group));
+    std::string name(static_cast<std::size_t>(len) + 1, '\0');
+    H5Lget_name_by_idx(id(), group.c_str(), H5_INDEX_NAME, H5_ITER_INC, k, name.data(), name.size(), H5P_DEFAULT);
+    name.resize(static_cast<std::size_t>(len));
+    names.push_back(name);
+  }
+  return names;
+}
 
 namespace {
 
@@ -64,7 +78,7 @@ void write_raw(const File& f, const std::string& name, hid_t type, const void* d
 
 template <class T>
 std::vector<T> read_raw(const File& f, const std::string& name, hid_t type, std::size_t cols, std::size_t* rows_out) {
-  if (!f.has(name)) throw std::runtime_error(fmt::format("{}: missing dataset '{}'", f.path(), name));
+  if (H5Lexists(f.id(), name.c_str(), H5P_DEFAULT) <= 0) throw std::runtime_error(fmt::format("{}: missing dataset '{}'", f.path(), name));
   Handle set(H5Dopen2(f.id(), name.c_str(), H5P_DEFAULT), H5Dclose);
   if (set.id() < 0) throw std::runtime_error(fmt::format("{}: cannot open dataset '{}'", f.path(), name));
   Handle space(H5Dget_space(set.id()), H5Sclose);
@@ -128,7 +142,7 @@ void File::set(const std::string& key, const std::string& v, const std::string& 
 }
 
 bool File::has_attribute(const std::string& key, const std::string& on) const {
-  if (on != "/" && !has(on)) return false;
+  if (on != "/" && H5Lexists(id(), on.c_str(), H5P_DEFAULT) <= 0) return false;
   Handle obj = open_object(*this, on);
   return H5Aexists(obj.id(), key.c_str()) > 0;
 }

@@ -36,7 +36,8 @@ class File {
 
   // Groups ("a/b" paths are created one level at a time by the caller).
   void create_group(const std::string& name) const;
-  bool has(const std::string& name) const;
+  // Names of the objects in a group, in name order (throws if it is not a group).
+  std::vector<std::string> list(const std::string& group) const;
 
   void write(const std::string& name, const std::vector<double>& data, std::size_t cols) const;
   void write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const;

@@ -11,60 +11,43 @@
 
 namespace dustdem {
 
-void write_snapshot(const std::string& path, const Simulation& sim, const std::string& program_version) {
-  const Particles& p = sim.particles();
-  const Material& m = sim.config().material;
-  const std::size_t n = p.size();
-  std::vector<double> pos(3 * n), vel(3 * n), ang(3 * n), radius(n, m.r1);
-  for (std::size_t k = 0; k < n; ++k) {
-    pos[3 * k] = p.x[k]; pos[3 * k + 1] = p.y[k]; pos[3 * k + 2] = p.z[k];
-    vel[3 * k] = p.vx[k]; vel[3 * k + 1] = p.vy[k]; vel[3 * k + 2] = p.vz[k];
-    ang[3 * k] = p.wx[k]; ang[3 * k + 1] = p.wy[k]; ang[3 * k + 2] = p.wz[k];
-  }
-  const auto records = sim.contact_records();
-  std::vector<std::int64_t> ids;
-  std::vector<double> x, fj, fd, d, phi, xi, zeta;
-  for (const auto& r : records) {
-    ids.insert(ids.end(), {r.id_a, r.id_b});
-    x.push_back(r.x); fj.push_back(r.F_jkr); fd.push_back(r.F_damp); d.push_back(r.d); phi.push_back(r.phi);
-    xi.insert(xi.end(), {r.xi.x, r.xi.y, r.xi.z});
-    zeta.insert(zeta.end(), {r.zeta.x, r.zeta.y, r.zeta.z});
-  }
+void write_snapshot(const std::string& path, const SnapshotData& s) {
+  const auto n = static_cast<std::size_t>(s.n);
+  const std::vector<double> radius(n, s.r1);
   write_atomically(path, /*overwrite=*/true, [&](const std::string& tmp) {
     const auto f = h5::File::create(tmp);
     f.create_group("particles");
-    f.write("particles/id", p.id, 1);
-    f.write("particles/position", pos, 3);
-    f.write("particles/velocity", vel, 3);
-    f.write("particles/angular_velocity", ang, 3);
+    f.write("particles/id", s.id, 1);
+    f.write("particles/position", s.position, 3);
+    f.write("particles/velocity", s.velocity, 3);
+    f.write("particles/angular_velocity", s.angular_velocity, 3);
     f.write("particles/radius", radius, 1);
     f.create_group("contacts");
-    f.write("contacts/ids", ids, 2);
-    f.write("contacts/x", x, 1);
-    f.write("contacts/F_jkr", fj, 1);
-    f.write("contacts/F_damp", fd, 1);
-    f.write("contacts/d", d, 1);
-    f.write("contacts/phi_twist", phi, 1);
-    f.write("contacts/xi", xi, 3);
-    f.write("contacts/zeta", zeta, 3);
+    f.write("contacts/ids", s.contact_ids, 2);
+    f.write("contacts/x", s.x, 1);
+    f.write("contacts/F_jkr", s.F_jkr, 1);
+    f.write("contacts/F_damp", s.F_damp, 1);
+    f.write("contacts/d", s.d, 1);
+    f.write("contacts/phi_twist", s.phi_twist, 1);
+    f.write("contacts/xi", s.xi, 3);
+    f.write("contacts/zeta", s.zeta, 3);
     f.set("format", std::string("dustdem-snapshot"));
     f.set("schema_version", kSnapshotSchemaVersion);
-    f.set("step", sim.step_count());
-    f.set("t", sim.time());
-    f.set("t_tc", sim.time() / m.tc);
-    f.set("L", sim.box_length());
-    f.set("phi", sim.filling_factor());
-    f.set("n", static_cast<std::int64_t>(n));
-    f.set("n_contacts", static_cast<std::int64_t>(records.size()));
-    f.set("r1", m.r1);
-    f.set("Fc", m.Fc);
-    f.set("delta0", m.delta0);
-    f.set("c0", m.c0);
-    // Both kinetic energies (PHYSICS §7): box frame and relative to the mean flow of the box.
-    f.set("E_kin_box", sim.kinetic_energy());
-    f.set("E_kin_peculiar", sim.peculiar_kinetic_energy());
-    f.set("material_name", m.in.name);
-    f.set("program_version", program_version);
+    f.set("step", s.step);
+    f.set("t", s.t);
+    f.set("t_tc", s.t_tc);
+    f.set("L", s.L);
+    f.set("phi", s.phi);
+    f.set("n", s.n);
+    f.set("n_contacts", static_cast<std::int64_t>(s.x.size()));
+    f.set("r1", s.r1);
+    f.set("Fc", s.Fc);
+    f.set("delta0", s.delta0);
+    f.set("c0", s.c0);
+    f.set("E_kin_box", s.E_kin_box);
+    f.set("E_kin_peculiar", s.E_kin_peculiar);
+    f.set("material_name", s.material_name);
+    f.set("program_version", s.program_version);
     f.flush();
   });
   write_snapshot_xdmf(path, n);

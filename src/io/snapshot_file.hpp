@@ -8,24 +8,30 @@
 #include <string>
 #include <vector>
 
-#include "run/simulation.hpp"
+#include <cstdint>
 
 namespace dustdem {
 
 inline constexpr std::int64_t kSnapshotSchemaVersion = 1;
 
-void write_snapshot(const std::string& path, const Simulation& sim, const std::string& program_version);
-// The XDMF companion of an HDF5 snapshot (path ends in .h5 → .xdmf).
-void write_snapshot_xdmf(const std::string& h5_path, std::size_t n);
-
-struct SnapshotData {  // what analysis reads back
-  double t_tc = 0, L = 0, phi = 0, r1 = 0, Fc = 0, c0 = 0;
+// A snapshot's content as plain data (the engine fills it, analysis reads it back).
+struct SnapshotData {
+  double t = 0, t_tc = 0, L = 0, phi = 0, r1 = 0, Fc = 0, delta0 = 0, c0 = 0;
+  double E_kin_box = 0, E_kin_peculiar = 0;  // both kinetic energies (PHYSICS §7)
   std::int64_t n = 0, step = 0;
+  std::string material_name, program_version;
   std::vector<double> position, velocity, angular_velocity;  // [N,3] flat
   std::vector<std::int64_t> id;
   std::vector<std::int64_t> contact_ids;  // [Nc,2] flat
-  std::vector<double> x, F_jkr, F_damp, d;
+  std::vector<double> x, F_jkr, F_damp, d, phi_twist;
+  std::vector<double> xi, zeta;  // [Nc,3] flat: rolling and sliding displacements [m]
 };
+
+void write_snapshot(const std::string& path, const SnapshotData& s);
+// The XDMF companion of an HDF5 snapshot (path ends in .h5 → .xdmf).
+void write_snapshot_xdmf(const std::string& h5_path, std::size_t n);
+
+// Reads what analysis needs (not phi_twist, xi, zeta, the energies or the names).
 SnapshotData read_snapshot(const std::string& path);
 
 }  // namespace dustdem

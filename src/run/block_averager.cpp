@@ -5,38 +5,6 @@
 
 namespace dustdem {
 
-const std::vector<std::string>& time_series_columns() {
-  static const std::vector<std::string> cols = {
-      "t_tc", "phi", "L_r1", "P", "P_jkr", "P_damp", "P_kin", "Z", "n_contacts", "F_mean", "F_mean_pos", "n_pos", "g",
-      "g_pred", "E_kin", "E_rot", "U_normal", "U_roll", "U_slide", "U_twist", "W_damp", "W_roll", "W_slide", "W_twist", "W_break"};
-  return cols;
-}
-
-std::vector<double> values_of(const TimeSeriesRow& r) {
-  return {r.t_tc, r.phi, r.L_r1, r.P, r.P_jkr, r.P_damp, r.P_kin, r.Z, r.n_contacts, r.F_mean, r.F_mean_pos, r.n_pos, r.g,
-          r.g_pred, r.E_kin, r.E_rot, r.U_normal, r.U_roll, r.U_slide, r.U_twist, r.W_damp, r.W_roll, r.W_slide, r.W_twist,
-          r.W_break};
-}
-
-const std::vector<std::string>& kinetic_pressure_columns() {
-  static const std::vector<std::string> cols = {"t_tc", "phi", "P_kin", "P_kin_box", "flow_virial"};
-  return cols;
-}
-
-std::vector<double> kinetic_pressure_values(const TimeSeriesRow& r) { return {r.t_tc, r.phi, r.P_kin, r.P_kin_box, r.flow_virial}; }
-
-std::vector<double> BlockSums::pack() const {
-  return {static_cast<double>(samples), P_jkr, P_damp, P_kin, Z, n_contacts, F_mean, F_mean_pos, n_pos, t_first, t_last, P_kin_box};
-}
-
-BlockSums BlockSums::unpack(const std::vector<double>& v) {
-  BlockSums s;
-  s.samples = static_cast<std::int64_t>(v.at(0));
-  s.P_jkr = v[1]; s.P_damp = v[2]; s.P_kin = v[3]; s.Z = v[4]; s.n_contacts = v[5]; s.F_mean = v[6];
-  s.F_mean_pos = v[7]; s.n_pos = v[8]; s.t_first = v[9]; s.t_last = v[10]; s.P_kin_box = v.at(11);
-  return s;
-}
-
 void BlockAverager::sample(const Simulation& sim) {
   const double L = sim.box_length(), V = L * L * L;
   const auto& s = sim.sums();

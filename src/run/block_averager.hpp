@@ -6,7 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "run/simulation.hpp"
+#include "engine/simulation.hpp"
+#include "state/block_sums.hpp"
+#include "util/field_table.hpp"
 
 namespace dustdem {
 
@@ -18,20 +20,44 @@ struct TimeSeriesRow {
   double P_kin_box, flow_virial;
 };
 
-// The CSV header, exactly (README documents the units).
-const std::vector<std::string>& time_series_columns();
-std::vector<double> values_of(const TimeSeriesRow& r);
-// RUN_DIR/kinetic_pressure.csv: both kinetic pressures per block (PHYSICS §7 diagnostic).
-const std::vector<std::string>& kinetic_pressure_columns();
-std::vector<double> kinetic_pressure_values(const TimeSeriesRow& r);
+using TimeSeriesColumn = Field<TimeSeriesRow, double>;
 
-struct BlockSums {  // partial sums of the block in progress (checkpointed)
-  std::int64_t samples = 0;
-  double P_jkr = 0, P_damp = 0, P_kin = 0, Z = 0, n_contacts = 0, F_mean = 0, F_mean_pos = 0, n_pos = 0;
-  double t_first = 0, t_last = 0, P_kin_box = 0;
-  std::vector<double> pack() const;
-  static BlockSums unpack(const std::vector<double>& v);
+// RUN_DIR/timeseries.csv, column by column: the header is the names, a row the members.
+inline constexpr TimeSeriesColumn kTimeSeriesColumns[] = {
+    {"t_tc", "t_c", &TimeSeriesRow::t_tc},        {"phi", "1", &TimeSeriesRow::phi},
+    {"L_r1", "r1", &TimeSeriesRow::L_r1},         {"P", "Pa", &TimeSeriesRow::P},
+    {"P_jkr", "Pa", &TimeSeriesRow::P_jkr},       {"P_damp", "Pa", &TimeSeriesRow::P_damp},
+    {"P_kin", "Pa", &TimeSeriesRow::P_kin},       {"Z", "1", &TimeSeriesRow::Z},
+    {"n_contacts", "1", &TimeSeriesRow::n_contacts}, {"F_mean", "N", &TimeSeriesRow::F_mean},
+    {"F_mean_pos", "N", &TimeSeriesRow::F_mean_pos}, {"n_pos", "1", &TimeSeriesRow::n_pos},
+    {"g", "1", &TimeSeriesRow::g},                {"g_pred", "1", &TimeSeriesRow::g_pred},
+    {"E_kin", "J", &TimeSeriesRow::E_kin},        {"E_rot", "J", &TimeSeriesRow::E_rot},
+    {"U_normal", "J", &TimeSeriesRow::U_normal},  {"U_roll", "J", &TimeSeriesRow::U_roll},
+    {"U_slide", "J", &TimeSeriesRow::U_slide},    {"U_twist", "J", &TimeSeriesRow::U_twist},
+    {"W_damp", "J", &TimeSeriesRow::W_damp},      {"W_roll", "J", &TimeSeriesRow::W_roll},
+    {"W_slide", "J", &TimeSeriesRow::W_slide},    {"W_twist", "J", &TimeSeriesRow::W_twist},
+    {"W_break", "J", &TimeSeriesRow::W_break},
 };
+// RUN_DIR/kinetic_pressure.csv: both kinetic pressures per block (PHYSICS §7 diagnostic).
+inline constexpr TimeSeriesColumn kKineticPressureColumns[] = {
+    {"t_tc", "t_c", &TimeSeriesRow::t_tc},           {"phi", "1", &TimeSeriesRow::phi},
+    {"P_kin", "Pa", &TimeSeriesRow::P_kin},          {"P_kin_box", "Pa", &TimeSeriesRow::P_kin_box},
+    {"flow_virial", "J", &TimeSeriesRow::flow_virial},
+};
+
+// The header of a table, and a row's values in the same order.
+template <std::size_t N>
+std::vector<std::string> column_names(const TimeSeriesColumn (&table)[N]) {
+  std::vector<std::string> out;
+  for (const auto& c : table) out.emplace_back(c.name);
+  return out;
+}
+template <std::size_t N>
+std::vector<double> column_values(const TimeSeriesColumn (&table)[N], const TimeSeriesRow& r) {
+  std::vector<double> out;
+  for (const auto& c : table) out.push_back(r.*c.member);
+  return out;
+}
 
 class BlockAverager {
  public:

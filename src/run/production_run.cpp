@@ -8,25 +8,22 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
-#include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
 #include "io/aggregate_file.hpp"
-#include "io/atomic_write.hpp"
 #include "io/checkpoint_file.hpp"
+#include "io/run_directory.hpp"
+#include "io/run_log.hpp"
 #include "io/snapshot_file.hpp"
 #include "io/timeseries_csv.hpp"
 #include "run/block_averager.hpp"
+#include "run/snapshot_content.hpp"
 
 namespace dustdem {
-
-namespace fs = std::filesystem;
 
 namespace {
 
@@ -53,41 +50,6 @@ class StopSignals {
   void (*old_term_)(int) = SIG_DFL;
 };
 
-// Mirrors every log line into RUN_DIR/run.log for the lifetime of a run.
-class RunLog {
- public:
-  explicit RunLog(const std::string& path) : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, false)) {
-    spdlog::default_logger()->sinks().push_back(sink_);
-  }
-  ~RunLog() {
-    auto& sinks = spdlog::default_logger()->sinks();
-    sinks.erase(std::remove(sinks.begin(), sinks.end(), sink_), sinks.end());
-  }
-  RunLog(const RunLog&) = delete;
-  RunLog& operator=(const RunLog&) = delete;
-
- private:
-  std::shared_ptr<spdlog::sinks::basic_file_sink_mt> sink_;
-};
-
-std::vector<fs::path> checkpoints_newest_first(const std::string& run_dir) {
-  std::vector<std::pair<std::int64_t, fs::path>> found;
-  const fs::path dir = fs::path(run_dir) / "checkpoints";
-  if (!fs::is_directory(dir)) return {};
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind("ckpt_", 0) != 0 || e.path().extension() != ".h5") continue;  // skips temporaries
-    try {
-      found.emplace_back(std::stoll(name.substr(5, name.size() - 8)), e.path());
-    } catch (const std::exception&) {
-    }
-  }
-  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
-  std::vector<fs::path> out;
-  for (auto& f : found) out.push_back(f.second);
-  return out;
-}
-
 class Run {
  public:
   Run(RunConfig cfg, Simulation sim, TimeSeriesCsv csv, TimeSeriesCsv kinetic_csv, std::int64_t next_snapshot, const BlockSums* partial)
@@ -110,8 +72,8 @@ class Run {
       sim_.step();
       auto timer = sim_.timers().time(Phase::Observers);
       if (auto row = averager_.observe(sim_)) {
-        csv_.append(values_of(*row));
-        kinetic_csv_.append(kinetic_pressure_values(*row));
+        csv_.append(column_values(kTimeSeriesColumns, *row));
+        kinetic_csv_.append(column_values(kKineticPressureColumns, *row));
       }
       bool milestone = false;
       while (next_snapshot_ < static_cast<std::int64_t>(cfg_.snapshot_phi.size()) &&
@@ -148,8 +110,8 @@ class Run {
 
  private:
   void write_snapshot_now(double phi_mark) {
-    const std::string path = (fs::path(cfg_.run_dir) / "snapshots" / fmt::format("phi_{:.3f}.h5", phi_mark)).string();
-    write_snapshot(path, sim_, cfg_.program_version);
+    const std::string path = RunDirectory(cfg_.run_dir).snapshot_path(phi_mark);
+    write_snapshot(path, snapshot_of(sim_, cfg_.program_version));
     spdlog::info("snapshot {} (phi = {:.5f}, step {})", path, sim_.filling_factor(), sim_.step_count());
   }
 
@@ -162,10 +124,9 @@ class Run {
     d.kinetic_bytes = kinetic_csv_.sync();
     d.config_json = cfg_.to_json();
     d.program_version = cfg_.program_version;
-    const fs::path dir = fs::path(cfg_.run_dir) / "checkpoints";
-    write_checkpoint((dir / fmt::format("ckpt_{}.h5", sim_.step_count())).string(), d);
-    const auto all = checkpoints_newest_first(cfg_.run_dir);
-    for (std::size_t k = 2; k < all.size(); ++k) fs::remove(all[k]);  // keep the last two
+    const RunDirectory dir(cfg_.run_dir);
+    write_checkpoint(dir.checkpoint_path(sim_.step_count()), d);
+    dir.keep_newest_checkpoints(2);
   }
 
   void progress(std::chrono::steady_clock::time_point t0, std::int64_t first_step, double phi0) {
@@ -203,15 +164,11 @@ class Run {
   std::int64_t next_snapshot_;
 };
 
-bool holds_results(const fs::path& dir) {
-  return fs::exists(dir / "timeseries.csv") || fs::exists(dir / "checkpoints") || fs::exists(dir / "snapshots");
-}
-
 }  // namespace
 
 RunOutcome start_run(const RunConfig& config, bool force) {
-  const fs::path dir(config.run_dir);
-  if (holds_results(dir) && !force)
+  const RunDirectory dir(config.run_dir);
+  if (dir.holds_results() && !force)
     throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
   const AggregateFile agg = read_aggregate_file(config.aggregate);
   RunConfig cfg = config;
@@ -226,42 +183,36 @@ RunOutcome start_run(const RunConfig& config, bool force) {
   if (!(cfg.phi_stop > sim.filling_factor()))
     throw std::invalid_argument(fmt::format("--phi-stop {} is not above the starting filling factor {:.6g}", cfg.phi_stop,
                                             sim.filling_factor()));
-  if (force) {
-    for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis", "analysis.partial", "analysis.old"}) fs::remove_all(dir / old);
-  }
-  fs::create_directories(dir / "checkpoints");
-  fs::create_directories(dir / "snapshots");
-  write_atomically((dir / "config.json").string(), true, [&](const std::string& tmp) {
-    std::ofstream(tmp) << cfg.to_json();
-  });
-  RunLog log((dir / "run.log").string());
+  if (force) dir.clear_results();
+  dir.create_layout();
+  dir.write_config(cfg.to_json());
+  RunLog log(dir.log_path());
   spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
                cfg.run_dir);
   const Material& m = sim.config().material;
   spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
                cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
-  Run run(cfg, std::move(sim), TimeSeriesCsv::create((dir / "timeseries.csv").string(), time_series_columns()),
-          TimeSeriesCsv::create((dir / "kinetic_pressure.csv").string(), kinetic_pressure_columns()), 0, nullptr);
+  Run run(cfg, std::move(sim), TimeSeriesCsv::create(dir.timeseries_path(), column_names(kTimeSeriesColumns)),
+          TimeSeriesCsv::create(dir.kinetic_pressure_path(), column_names(kKineticPressureColumns)), 0, nullptr);
   return run.loop();
 }
 
 RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
-  const auto candidates = checkpoints_newest_first(run_dir);
+  const RunDirectory dir(run_dir);
+  const auto candidates = dir.checkpoints_newest_first();
   if (candidates.empty()) throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
   std::optional<CheckpointData> data;
   std::string used;
   for (const auto& path : candidates) {
     try {
-      data = read_checkpoint(path.string());
-      used = path.string();
+      data = read_checkpoint(path);
+      used = path;
       break;
     } catch (const CheckpointSchemaError&) {
       throw;  // a valid checkpoint of another version: refuse, and leave it where it is
     } catch (const std::exception& e) {
       // Set aside (never deleted) so that "keep the last two" counts only usable checkpoints.
-      const std::string aside = path.string() + ".corrupt";
-      std::error_code ec;
-      fs::rename(path, aside, ec);
+      const std::string aside = dir.set_aside(path);
       spdlog::warn("skipping unusable checkpoint ({}); renamed to {}", e.what(), aside);
     }
   }
@@ -272,12 +223,12 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
   if (options.threads >= 0) cfg.threads = options.threads;
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
-  RunLog log((fs::path(run_dir) / "run.log").string());
+  RunLog log(dir.log_path());
   Simulation sim(cfg.simulation(), std::move(data->engine));
   spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}", run_dir, used, sim.step_count(), sim.filling_factor(),
                cfg.phi_stop);
-  auto csv = TimeSeriesCsv::reopen((fs::path(run_dir) / "timeseries.csv").string(), data->timeseries_bytes);
-  auto kinetic_csv = TimeSeriesCsv::reopen((fs::path(run_dir) / "kinetic_pressure.csv").string(), data->kinetic_bytes);
+  auto csv = TimeSeriesCsv::reopen(dir.timeseries_path(), data->timeseries_bytes);
+  auto kinetic_csv = TimeSeriesCsv::reopen(dir.kinetic_pressure_path(), data->kinetic_bytes);
   Run run(cfg, std::move(sim), std::move(csv), std::move(kinetic_csv), data->next_snapshot, &data->block);
   return run.loop();
 }

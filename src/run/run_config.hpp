@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "model/material.hpp"
-#include "run/simulation.hpp"
+#include "engine/simulation.hpp"
 
 namespace dustdem {
 

@@ -82,11 +82,8 @@ std::vector<CandidatePair> NeighbourSearch::candidate_pairs(const Particles& p, 
             for (std::int64_t s = run_start_[r]; s < run_start_[r + 1]; ++s) {
               const std::int64_t j = sorted_[s];
               if (j <= i) continue;
-              double rx = p.x[i] - p.x[j], ry = p.y[i] - p.y[j], rz = p.z[i] - p.z[j];
-              rx -= L * image_shift(rx, inv_L);
-              ry -= L * image_shift(ry, inv_L);
-              rz -= L * image_shift(rz, inv_L);
-              if (rx * rx + ry * ry + rz * rz < cut2) mine.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
+              const Vec3 rij = minimum_image({p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]}, L, inv_L).r;
+              if (dot(rij, rij) < cut2) mine.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
             }
           }
     }

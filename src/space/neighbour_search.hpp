@@ -6,13 +6,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "state/candidate_pair.hpp"
 #include "state/particles.hpp"
 
 namespace dustdem {
-
-struct CandidatePair {
-  std::int32_t a, b;  // storage indices
-};
 
 class NeighbourSearch {
  public:

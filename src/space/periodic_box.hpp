@@ -3,6 +3,8 @@
 // Particles are never remapped; only the images move (PHYSICS §6.2).
 #include <cmath>
 
+#include "vec3.hpp"
+
 namespace dustdem {
 
 struct PeriodicBox {
@@ -18,5 +20,17 @@ struct PeriodicBox {
 // Minimum-image shift s = round(r/L) for |r| < 1.5 L (positions are kept in the box);
 // floor(r/L + 0.5) rather than round(): it vectorizes and ties never occur in practice.
 inline double image_shift(double r, double inv_L) { return std::floor(r * inv_L + 0.5); }
+
+// PHYSICS §6.4: the pair vector r_ab = x_a − x_b − L s_ab with s_ab = round((x_a − x_b)/L),
+// and the shift s_ab itself (the relative velocity needs it: v_ab − L̇ s_ab). The one place
+// the minimum image is derived; every pair vector in the engine comes from here.
+struct MinimumImage {
+  Vec3 r;      // [m]
+  Vec3 shift;  // s_ab, whole box edges
+};
+inline MinimumImage minimum_image(Vec3 d, double L, double inv_L) {
+  const Vec3 s{image_shift(d.x, inv_L), image_shift(d.y, inv_L), image_shift(d.z, inv_L)};
+  return {d - L * s, s};
+}
 
 }  // namespace dustdem

@@ -71,18 +71,15 @@ void ContactMap::erase(std::size_t s) {
   const std::size_t last = size() - 1;
   if (s != last) {
     a[s] = a[last]; b[s] = b[last]; key[s] = key[last];
-    bax[s] = bax[last]; bay[s] = bay[last]; baz[s] = baz[last];
-    bbx[s] = bbx[last]; bby[s] = bby[last]; bbz[s] = bbz[last];
-    phi[s] = phi[last];
-    npx[s] = npx[last]; npy[s] = npy[last]; npz[s] = npz[last];
+    for (const auto& f : kContactFields) (this->*f.member)[s] = (this->*f.member)[last];
     hash_insert(key[s], static_cast<std::int64_t>(s));
   }
-  for (auto* v : {&bax, &bay, &baz, &bbx, &bby, &bbz, &phi, &npx, &npy, &npz}) v->pop_back();
+  for (const auto& f : kContactFields) (this->*f.member).pop_back();
   a.pop_back(); b.pop_back(); key.pop_back();
 }
 
 void ContactMap::clear() {
-  for (auto* v : {&bax, &bay, &baz, &bbx, &bby, &bbz, &phi, &npx, &npy, &npz}) v->clear();
+  for (const auto& f : kContactFields) (this->*f.member).clear();
   a.clear(); b.clear(); key.clear();
   table_key_.clear();
   table_slot_.clear();
@@ -101,7 +98,7 @@ void ContactMap::reorder_slots(const std::vector<std::int64_t>& order) {
     for (std::size_t k = 0; k < order.size(); ++k) v[k] = old[order[k]];
   };
   apply(a); apply(b); apply(key);
-  for (auto* v : {&bax, &bay, &baz, &bbx, &bby, &bbz, &phi, &npx, &npy, &npz}) apply(*v);
+  for (const auto& f : kContactFields) apply(this->*f.member);
   rebuild_hash(size());
 }
 

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "util/field_table.hpp"
 #include "vec3.hpp"
 
 namespace dustdem {
@@ -45,6 +46,16 @@ class ContactMap {
   std::size_t bucket(std::uint64_t k) const;
   std::vector<std::uint64_t> table_key_;
   std::vector<std::int64_t> table_slot_;  // -1: empty
+};
+
+using ContactField = Field<ContactMap, std::vector<double>>;
+
+// Every floating-point field of a contact slot (the particle indices and the key are integers).
+inline constexpr ContactField kContactFields[] = {
+    {"body_ax", "1", &ContactMap::bax}, {"body_ay", "1", &ContactMap::bay}, {"body_az", "1", &ContactMap::baz},
+    {"body_bx", "1", &ContactMap::bbx}, {"body_by", "1", &ContactMap::bby}, {"body_bz", "1", &ContactMap::bbz},
+    {"phi_twist", "rad", &ContactMap::phi},
+    {"n_prev_x", "1", &ContactMap::npx}, {"n_prev_y", "1", &ContactMap::npy}, {"n_prev_z", "1", &ContactMap::npz},
 };
 
 }  // namespace dustdem

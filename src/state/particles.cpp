@@ -12,16 +12,15 @@ void apply_order(std::vector<T>& v, const std::vector<std::int64_t>& order, std:
 }  // namespace
 
 void Particles::resize(std::size_t n) {
-  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &qx, &qy, &qz, &fx, &fy, &fz, &tx, &ty, &tz}) v->assign(n, 0.0);
-  qw.assign(n, 1.0);
+  for (const auto& f : kParticleFields) (this->*f.member).assign(n, 0.0);
+  qw.assign(n, 1.0);  // the identity rotation
   id.resize(n);
   for (std::size_t k = 0; k < n; ++k) id[k] = static_cast<std::int64_t>(k);
 }
 
 void Particles::permute(const std::vector<std::int64_t>& order) {
   std::vector<double> scratch;
-  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &qw, &qx, &qy, &qz, &fx, &fy, &fz, &tx, &ty, &tz})
-    apply_order(*v, order, scratch);
+  for (const auto& f : kParticleFields) apply_order(this->*f.member, order, scratch);
   std::vector<std::int64_t> ids;
   apply_order(id, order, ids);
 }

@@ -4,6 +4,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "util/field_table.hpp"
+
 namespace dustdem {
 
 struct Particles {
@@ -16,9 +18,23 @@ struct Particles {
   std::vector<std::int64_t> id;          // stable id = row in the aggregate file
 
   std::size_t size() const { return id.size(); }
+  // n particles at rest, unrotated, with ids 0 … n−1.
   void resize(std::size_t n);
   // new[k] = old[order[k]] for every array.
   void permute(const std::vector<std::int64_t>& order);
+};
+
+using ParticleField = Field<Particles, std::vector<double>>;
+
+// Every floating-point field of a particle (the id is kept apart: it is an integer).
+inline constexpr ParticleField kParticleFields[] = {
+    {"x", "m", &Particles::x},          {"y", "m", &Particles::y},          {"z", "m", &Particles::z},
+    {"vx", "m/s", &Particles::vx},      {"vy", "m/s", &Particles::vy},      {"vz", "m/s", &Particles::vz},
+    {"wx", "rad/s", &Particles::wx},    {"wy", "rad/s", &Particles::wy},    {"wz", "rad/s", &Particles::wz},
+    {"qw", "1", &Particles::qw},        {"qx", "1", &Particles::qx},        {"qy", "1", &Particles::qy},
+    {"qz", "1", &Particles::qz},        {"fx", "N", &Particles::fx},        {"fy", "N", &Particles::fy},
+    {"fz", "N", &Particles::fz},        {"tx", "N m", &Particles::tx},      {"ty", "N m", &Particles::ty},
+    {"tz", "N m", &Particles::tz},
 };
 
 }  // namespace dustdem

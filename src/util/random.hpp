@@ -32,7 +32,6 @@ class Rng {
     const double s = std::sqrt(std::fmax(0.0, 1.0 - z * z));
     return {s * std::cos(phi), s * std::sin(phi), z};
   }
-  std::uint64_t state() const { return state_; }
 
  private:
   std::uint64_t state_;

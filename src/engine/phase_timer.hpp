@@ -6,10 +6,11 @@
 
 namespace dustdem {
 
-enum class Phase { Kick, Drift, Neighbours, Contacts, Forces, Gather, Observers, Count };
+enum class Phase { Kick, Drift, Neighbours, Contacts, Forces, Removal, Gather, Observers, Count };
 
 inline constexpr std::array<std::string_view, static_cast<int>(Phase::Count)> kPhaseNames = {
-    "second kick", "kick+drift+wrap", "neighbour rebuild", "contact detection", "contact forces", "gather", "observers"};
+    "second kick", "kick+drift+wrap", "neighbour rebuild", "contact detection", "contact forces", "contact removal", "gather",
+    "observers"};
 
 class PhaseTimers {
  public:

@@ -1,0 +1,46 @@
+#pragma once
+// PHYSICS §5 steps 5-6: the slot loop that evaluates every contact with the kernel of
+// kernels/contact_kernel.hpp, writes its results into SlotOutputs and returns the sums the
+// pressure and the energy ledger need; then the gather that adds the per-slot results to the
+// particles in a fixed order (DESIGN example 5: race-free and thread-count independent).
+#include <cstdint>
+#include <vector>
+
+#include "contact_kernel.hpp"
+#include "engine/domain.hpp"
+#include "state/contact_map.hpp"
+#include "state/particles.hpp"
+#include "state/slot_outputs.hpp"
+
+namespace dustdem {
+
+struct ForcePassSums {
+  double virial_jkr = 0, virial_damp = 0, force_jkr = 0, force_positive = 0;  // Σ d F_N, Σ d F_D, Σ F_N, Σ_{x>0} F_N
+  double roll = 0, slide = 0, twist = 0, damp = 0;                           // dissipated in this pass [J]
+  std::int64_t n_positive = 0, broken = 0;
+  ForcePassSums& operator+=(const ForcePassSums& o);
+};
+
+// Evaluates every slot; the contacts' spring state (φ, n_prev, corrected pointers) advances
+// in place. Broken contacts get zero outputs and out.broken = 1 (the caller removes them).
+// `damping_dt` is the step over which the damping dissipation F_D²/c Δt is booked. The
+// pass's sums are added, block by block, to `init`.
+ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
+                                double damping_dt, SlotOutputs& out, ForcePassSums init);
+
+// For particle k the entries [start[k], start[k+1]) are 2 slot + side (0: end a, 1: end b),
+// in slot order: a fixed summation order per particle.
+class GatherIndex {
+ public:
+  void mark_stale() { stale_ = true; }
+  bool stale() const { return stale_; }
+  void build(const ContactMap& c, std::size_t n_particles);
+  // F and T of every particle from the slot outputs; returns max |T|².
+  double gather(Particles& p, const SlotOutputs& out, const Domain& dom) const;
+
+ private:
+  std::vector<std::int64_t> start_, entries_;
+  bool stale_ = true;
+};
+
+}  // namespace dustdem

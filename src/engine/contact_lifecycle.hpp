@@ -1,0 +1,42 @@
+#pragma once
+// Contacts come and go: creation with the PHYSICS §4.1 pointers, removal of broken contacts,
+// and the energy ledger of both (PHYSICS §2, §10.7): a new contact jumps from U = 0 to U_N(x)
+// (the snap-in term), a broken one takes U_N(x_break) and its spring energies with it.
+#include <cstdint>
+#include <vector>
+
+#include "contact_kernel.hpp"
+#include "engine/domain.hpp"
+#include "engine/verlet_candidates.hpp"
+#include "state/contact_map.hpp"
+#include "state/engine_state.hpp"
+#include "state/particles.hpp"
+#include "state/slot_outputs.hpp"
+
+namespace dustdem {
+
+// Creates the contact of particles ia, ib (end a: the smaller id): n_a = −n_c, n_b = +n_c
+// frozen in the body frames, φ = 0, n_prev = n_c. Returns the centre distance [m].
+double create_contact(const Particles& p, ContactMap& c, const Domain& dom, std::int32_t ia, std::int32_t ib);
+
+// Creates a contact for every pair (in order) and books each one's snap-in energy.
+void form_contacts(const std::vector<CandidatePair>& pairs, const Particles& p, ContactMap& c, const Domain& dom,
+                   const JkrNormalLaw& law, Dissipation& lost);
+
+// Removes the slots marked broken (from the last slot down), books U_N(x_break) and the
+// springs' energies as dissipated, and returns their pairs to the candidate list.
+void remove_broken_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, SlotOutputs& out, const Domain& dom,
+                            VerletCandidates& candidates, Dissipation& lost);
+
+// Lab-frame geometry of a contact slot: the pair vector and both contact pointers.
+struct SlotGeometry {
+  Vec3 r;         // x_a − x_b, minimum image
+  Vec3 n_a, n_b;  // lab-frame contact pointers
+};
+inline SlotGeometry slot_geometry(const Particles& p, const ContactMap& c, const Domain& dom, std::size_t k) {
+  const std::int32_t a = c.a[k], b = c.b[k];
+  return {dom.separation(p, a, b), rotate_vector({p.qw[a], p.qx[a], p.qy[a], p.qz[a]}, {c.bax[k], c.bay[k], c.baz[k]}),
+          rotate_vector({p.qw[b], p.qx[b], p.qy[b], p.qz[b]}, {c.bbx[k], c.bby[k], c.bbz[k]})};
+}
+
+}  // namespace dustdem

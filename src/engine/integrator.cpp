@@ -1,0 +1,103 @@
+#include "engine/integrator.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "engine/particle_arrays.hpp"
+#include "quaternion.hpp"
+
+namespace dustdem {
+
+KickSums& KickSums::operator+=(const KickSums& o) {
+  vv += o.vv;
+  xv += o.xv;
+  xx += o.xx;
+  v += o.v;
+  x += o.x;
+  w2max = std::max(w2max, o.w2max);
+  return *this;
+}
+
+double Integrator::omega_bound(double omega2_max, double torque2_max) const {
+  return std::sqrt(omega2_max) + 0.5 * dt_ / I_ * std::sqrt(torque2_max);
+}
+
+double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new, double Ldot_new, double w_bound,
+                                   std::int64_t step) const {
+  const auto n = static_cast<std::int64_t>(p.size());
+  const double dt = dt_, hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
+  // PHYSICS §6.1: the closed form at t^{n+1}. §6.3: a particle leaving through a face
+  // re-enters as its image, velocity converted. It moves < r1 per step (checked below), so
+  // one shift per axis suffices; written branch-free so the loop vectorizes.
+  const double half = 0.5 * L_new, Ldot = Ldot_new;
+  const auto wrap = [L_new, half, Ldot](double& xc, double& vc) {
+    const double shift = (xc < -half ? 1.0 : 0.0) - (xc >= half ? 1.0 : 0.0);
+    xc += shift * L_new;
+    vc += shift * Ldot;
+  };
+  DUSTDEM_PARTICLE_ARRAYS(p);
+  // PHYSICS §4.2 orientations: the branch-free small-angle step when no particle can turn by
+  // 0.2 rad or more in this step (|ω^{n+1/2}| ≤ w_bound); the exact step otherwise. Both give
+  // identical results for small angles, so the choice (made before the loop so the loop has
+  // one path) changes only the speed.
+  const bool small = is_small_rotation(w_bound * w_bound, dt);
+  double v2max = 0, finite_probe = 0;
+#pragma omp parallel for simd schedule(static) reduction(max : v2max) reduction(+ : finite_probe) if (dom.parallel(n))
+  for (std::int64_t k = 0; k < n; ++k) {
+    vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];  // PHYSICS §5 step 1
+    wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
+    const double v2 = vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
+    v2max = v2 > v2max ? v2 : v2max;
+    finite_probe += v2 + wx[k] + wy[k] + wz[k];  // NaN or inf anywhere survives the sum
+    x[k] += dt * vx[k]; y[k] += dt * vy[k]; z[k] += dt * vz[k];  // step 2
+    wrap(x[k], vx[k]);                                             // step 3
+    wrap(y[k], vy[k]);
+    wrap(z[k], vz[k]);
+    const Quat q0{qw[k], qx[k], qy[k], qz[k]};
+    const Quat q = small ? rotate_small(q0, {wx[k], wy[k], wz[k]}, dt) : q0;
+    qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
+  }
+  if (!small) {
+#pragma omp parallel for schedule(static) if (dom.parallel(n))
+    for (std::int64_t k = 0; k < n; ++k) {
+      const Quat q = rotate_by({qw[k], qx[k], qy[k], qz[k]}, {wx[k], wy[k], wz[k]}, dt);
+      qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
+    }
+  }
+  if (!(v2max * dt * dt <= r1_ * r1_) || !std::isfinite(finite_probe)) {
+    for (std::int64_t k = 0; k < n; ++k) {
+      const double v2 = p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k];
+      if (!(v2 * dt * dt <= r1_ * r1_) || !std::isfinite(v2 + p.wx[k] + p.wy[k] + p.wz[k]))
+        throw std::runtime_error(fmt::format("blow-up at step {}: particle id {} has |v| dt = {:.3g} r1 (limit 1 r1) "
+                                             "or a non-finite state", step, p.id[k], std::sqrt(v2) * dt / r1_));
+    }
+  }
+  return std::sqrt(v2max) * dt;
+}
+
+KickSums Integrator::second_kick(Particles& p, const Domain& dom) const {
+  const double hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
+  DUSTDEM_PARTICLE_ARRAYS(p);
+  return dom.sum_blocks(static_cast<std::int64_t>(p.size()), KickSums{}, [&](std::int64_t begin, std::int64_t end) {
+    double vvx = 0, vvy = 0, vvz = 0, xvx = 0, xvy = 0, xvz = 0, xxx = 0, xxy = 0, xxz = 0;
+    double svx = 0, svy = 0, svz = 0, sx = 0, sy = 0, sz = 0, w2max = 0;
+#pragma omp simd reduction(+ : vvx, vvy, vvz, xvx, xvy, xvz, xxx, xxy, xxz, svx, svy, svz, sx, sy, sz) reduction(max : w2max)
+    for (std::int64_t k = begin; k < end; ++k) {
+      vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];
+      wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
+      vvx += vx[k] * vx[k]; vvy += vy[k] * vy[k]; vvz += vz[k] * vz[k];
+      xvx += x[k] * vx[k]; xvy += y[k] * vy[k]; xvz += z[k] * vz[k];
+      xxx += x[k] * x[k]; xxy += y[k] * y[k]; xxz += z[k] * z[k];
+      svx += vx[k]; svy += vy[k]; svz += vz[k];
+      sx += x[k]; sy += y[k]; sz += z[k];
+      const double w2 = wx[k] * wx[k] + wy[k] * wy[k] + wz[k] * wz[k];
+      w2max = w2 > w2max ? w2 : w2max;
+    }
+    return KickSums{{vvx, vvy, vvz}, {xvx, xvy, xvz}, {xxx, xxy, xxz}, {svx, svy, svz}, {sx, sy, sz}, w2max};
+  });
+}
+
+}  // namespace dustdem

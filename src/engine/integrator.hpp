@@ -1,0 +1,40 @@
+#pragma once
+// The leapfrog of PHYSICS §5: both half kicks, the drift with the wrap of PHYSICS §6.3, the
+// orientation update of §4.2 and the blow-up check. Knows the particles and the box edge,
+// nothing of contacts.
+#include <cstdint>
+
+#include "engine/domain.hpp"
+#include "state/particles.hpp"
+#include "vec3.hpp"
+
+namespace dustdem {
+
+// Per-axis sums after the second kick: Σ v_c², Σ x_c v_c, Σ x_c², Σ v_c, Σ x_c, and max |ω|².
+struct KickSums {
+  Vec3 vv, xv, xx, v, x;
+  double w2max = 0;
+  KickSums& operator+=(const KickSums& o);
+};
+
+class Integrator {
+ public:
+  Integrator() = default;
+  Integrator(double dt, double mass, double inertia, double r1) : dt_(dt), m_(mass), I_(inertia), r1_(r1) {}
+  double dt() const { return dt_; }
+
+  // Steps 1-3: v, ω += Δt/2 (F/m, T/I); x += Δt v; wrap into the box of edge L_new (velocity
+  // converted with L̇_new); q advanced by ω Δt. `w_bound` bounds |ω^{n+1/2}| (it picks the
+  // small-angle path). Throws if a particle moves more than r1 or the state is not finite
+  // (`step` names the step in the message). Returns max |v| Δt.
+  double kick_drift_wrap(Particles& p, const Domain& dom, double L_new, double Ldot_new, double w_bound, std::int64_t step) const;
+  // Step 7: v, ω += Δt/2 (F/m, T/I), with the sums the kinetic diagnostics need.
+  KickSums second_kick(Particles& p, const Domain& dom) const;
+  // Bound on |ω^{n+1/2}| from max |ω^n|² and max |T|².
+  double omega_bound(double omega2_max, double torque2_max) const;
+
+ private:
+  double dt_ = 0, m_ = 1, I_ = 1, r1_ = 0;
+};
+
+}  // namespace dustdem

@@ -1,0 +1,127 @@
+#pragma once
+// The DEM engine: the step loop of PHYSICS §5 in a periodic box that shrinks as PHYSICS §6
+// says, over the units of src/engine (integrator, Verlet candidates, contact lifecycle,
+// contact-force pass and gather, diagnostics) and the Domain. Knows nothing about files or
+// text; observers read its state between steps.
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "aggregate/aggregate.hpp"
+#include "contact_kernel.hpp"
+#include "engine/contact_force_pass.hpp"
+#include "engine/diagnostics.hpp"
+#include "engine/domain.hpp"
+#include "engine/integrator.hpp"
+#include "engine/verlet_candidates.hpp"
+#include "jkr.hpp"
+#include "model/material.hpp"
+#include "engine/phase_timer.hpp"
+#include "state/engine_state.hpp"
+
+namespace dustdem {
+
+struct SimulationConfig {
+  Material material = Material::from(Material::preset("ice"));
+  double dt_tc = 0.1;          // Δt / t_c
+  double kn = 0.01;            // damping coefficient (PHYSICS §3)
+  double cv = 1e-7;            // compression rate (PHYSICS §6.1); 0: fixed box
+  double box_length = 0;       // initial edge L0 [m]; 0: PHYSICS §6.5 from the aggregate
+  double skin_r1 = 0.3;        // Verlet skin / r1
+  int resort_every = -1;       // Morton re-sort: -1 at every rebuild, 0 never, k > 0 every k steps
+  bool inelastic = true;       // PHYSICS §4.5 limits (off only in conservation tests)
+  bool springs = true;         // rolling, sliding, twisting springs (off only in normal-force tests)
+  // Start the bonds at the JKR equilibrium d = 2r1 − δ0 (x = 1) instead of touching (x = 0):
+  // the aggregate is shrunk about its centroid by 1/c0 (see Simulation::Simulation).
+  bool bonds_at_equilibrium = false;
+  // Loops over fewer items run on one thread (waking threads costs more than it saves).
+  std::int64_t parallel_min = 2048;
+};
+
+// Maximum stable Δt/t_c (PHYSICS §5): leapfrog needs ω_max Δt < 2 with ω_max = 1.7 (7 k_s/m)^{1/2}.
+double stable_dt_limit_tc(const Material& m);
+
+class Simulation {
+ public:
+  // Validates the configuration and the initial state (throws std::invalid_argument with a
+  // clear message), creates the contacts from the bonds, computes the first forces.
+  Simulation(const SimulationConfig& config, const std::vector<Vec3>& positions, const std::vector<Bond>& bonds);
+
+  // Continues from a saved state (validated for consistency; throws std::invalid_argument).
+  Simulation(const SimulationConfig& config, EngineState state);
+  EngineState export_state() const;
+
+  void step();
+  void run(std::int64_t steps);
+
+  // State (storage order: look particles up through id).
+  const Particles& particles() const { return p_; }
+  Particles& particles_mutable() { return p_; }  // tests set velocities; call refresh_forces() after
+  const ContactMap& contacts() const { return c_; }
+  const SimulationConfig& config() const { return cfg_; }
+  double time() const { return t_; }
+  std::int64_t step_count() const { return step_; }
+  double box_length() const { return dom_.length(); }
+  double box_rate() const { return dom_.box().rate(t_); }
+  double filling_factor() const;
+  const PeriodicBox& box() const { return dom_.box(); }
+
+  // x = δ/δ0 per contact slot, from the last force evaluation.
+  const std::vector<double>& contact_x() const { return out_.x; }
+
+  const StepSums& sums() const { return sums_; }
+  const Dissipation& dissipation() const { return lost_; }
+  double kinetic_energy() const { return kinetic_; }  // translational, box frame, at integer steps
+  // Translational kinetic energy relative to the mean (linear) flow in the shrinking box
+  // (PHYSICS §7, see peculiar_v2): the part that is pressure. At integer steps.
+  double peculiar_kinetic_energy() const { return kinetic_peculiar_; }
+  // (L̇/L) Σ m x·v [J] at integer steps: the boundary term of the energy ledger in the shrinking
+  // box, −∫P_box dV = Δ(K + U) + ΣW − Δ[(L̇/L) Σ m x·v] (see BlockAverager::close).
+  double flow_virial() const { return flow_virial_; }
+  Energies energies() const { return stored_energies(law_, mat_.m, mat_.I, p_, c_, dom_); }
+  std::vector<ContactRecord> contact_records() const { return dustdem::contact_records(law_, p_, c_, out_, dom_); }
+  Vec3 linear_momentum() const { return dustdem::linear_momentum(mat_.m, p_); }
+  Vec3 angular_momentum() const { return dustdem::angular_momentum(mat_.m, mat_.I, p_); }
+
+  PhaseTimers& timers() { return timers_; }
+  std::int64_t rebuilds() const { return candidates_.rebuilds(); }
+  // Recompute forces from the current state without advancing φ (after tests set velocities).
+  void refresh_forces();
+
+ private:
+  void validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const;
+  void set_up_law();
+  // The phases of step(), in PHYSICS §5 order.
+  void drift();
+  void update_neighbours();
+  void form_new_contacts();
+  void evaluate_forces(bool advance_state);
+  void remove_broken();
+  void gather_forces();
+  void second_kick();
+
+  SimulationConfig cfg_;
+  Material mat_;
+  // On the heap so the law's pointer to it survives moving the Simulation.
+  std::shared_ptr<const jkr::YTable> table_ = std::make_shared<const jkr::YTable>();
+  ContactLaw law_;
+  Integrator integrator_;
+  Domain dom_;
+  Particles p_;
+  ContactMap c_;
+  SlotOutputs out_;
+  VerletCandidates candidates_;
+  GatherIndex gather_;
+
+  double t_ = 0;
+  std::int64_t step_ = 0;
+  std::int64_t broken_ = 0;  // contacts that broke in the last force pass
+  StepSums sums_;
+  Dissipation lost_;
+  double kinetic_ = 0, kinetic_peculiar_ = 0, flow_virial_ = 0;
+  double omega2_max_ = 0;   // max |ω|² at the last integer step
+  double torque2_max_ = 0;  // max |T|² of the last force evaluation
+  PhaseTimers timers_;
+};
+
+}  // namespace dustdem

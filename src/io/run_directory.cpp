@@ -1,0 +1,80 @@
+#include "io/run_directory.hpp"
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "io/atomic_write.hpp"
+
+namespace dustdem {
+
+namespace fs = std::filesystem;
+
+std::string RunDirectory::in(const std::string& name) const { return (fs::path(path_) / name).string(); }
+
+std::string RunDirectory::checkpoint_path(std::int64_t step) const {
+  return (fs::path(path_) / "checkpoints" / fmt::format("ckpt_{}.h5", step)).string();
+}
+
+std::string RunDirectory::snapshot_path(double phi_mark) const {
+  return (fs::path(path_) / "snapshots" / fmt::format("phi_{:.3f}.h5", phi_mark)).string();
+}
+
+bool RunDirectory::holds_results() const {
+  const fs::path dir(path_);
+  return fs::exists(dir / "timeseries.csv") || fs::exists(dir / "checkpoints") || fs::exists(dir / "snapshots");
+}
+
+void RunDirectory::clear_results() const {
+  for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis",
+                          "analysis.partial", "analysis.old"})
+    fs::remove_all(fs::path(path_) / old);
+}
+
+void RunDirectory::create_layout() const {
+  fs::create_directories(fs::path(path_) / "checkpoints");
+  fs::create_directories(fs::path(path_) / "snapshots");
+}
+
+void RunDirectory::write_config(const std::string& json) const {
+  write_atomically(config_path(), true, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << json;
+    if (!out) throw std::runtime_error(fmt::format("{}: write failed", config_path()));
+  });
+}
+
+std::vector<std::string> RunDirectory::checkpoints_newest_first() const {
+  std::vector<std::pair<std::int64_t, std::string>> found;
+  const fs::path dir = fs::path(path_) / "checkpoints";
+  if (!fs::is_directory(dir)) return {};
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("ckpt_", 0) != 0 || e.path().extension() != ".h5") continue;  // skips temporaries
+    try {
+      found.emplace_back(std::stoll(name.substr(5, name.size() - 8)), e.path().string());
+    } catch (const std::exception&) {
+    }
+  }
+  std::sort(found.begin(), found.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<std::string> out;
+  for (auto& f : found) out.push_back(f.second);
+  return out;
+}
+
+void RunDirectory::keep_newest_checkpoints(std::size_t count) const {
+  const auto all = checkpoints_newest_first();
+  for (std::size_t k = count; k < all.size(); ++k) fs::remove(all[k]);
+}
+
+std::string RunDirectory::set_aside(const std::string& checkpoint) const {
+  const std::string aside = checkpoint + ".corrupt";
+  std::error_code ec;
+  fs::rename(checkpoint, aside, ec);
+  return aside;
+}
+
+}  // namespace dustdem
