@@ -11,7 +11,8 @@
 # "### 4.3 Title").
 #
 # It also fails on any reference left to the external specification this document replaces:
-# "PHYSICS.md", "PHYSICS §", "PHYSICS <number>" or "../shared".
+# the word PHYSICS in capitals (which covers "PHYSICS.md", "PHYSICS §n", "PHYSICS n", and JSON's
+# "PHYSICS \u00a7n") or "../shared".
 #
 # Prints each problem as FILE:LINE: ..., and exits 1 if there is any; otherwise prints
 # "check_citations: N citations, all present" (N = cited section numbers, counted per occurrence)
@@ -76,9 +77,10 @@ if ((${#scan[@]})); then
     rest=${hit#*:}
     line=${rest%%:*}
     text=${rest#*:}
-    echo "$file:$line: reference to the external specification left: '$text' (cite docs/MODEL.md as MODEL §n)"
+    text=$(sed -E 's/^[[:space:]]+//' <<<"$text")
+    echo "$file:$line: reference to the external specification left (cite docs/MODEL.md as MODEL §n): $text"
     problems=$((problems + 1))
-  done < <(grep -rIonE -- 'PHYSICS\.md|PHYSICS[[:space:]]*§|PHYSICS[[:space:]]+[0-9]|\.\./shared' "${scan[@]}" 2>/dev/null | not_model)
+  done < <(grep -rInE -- '\<PHYSICS\>|\.\./shared' "${scan[@]}" 2>/dev/null | not_model)
 fi
 
 if ((problems > 0)); then
