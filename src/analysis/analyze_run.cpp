@@ -13,6 +13,7 @@
 
 #include "analysis/force_statistics.hpp"
 #include "analysis/kinetic_pressure.hpp"
+#include "analysis/snapshot_structure.hpp"
 #include "io/atomic_write.hpp"
 #include "io/snapshot_file.hpp"
 #include "run/run_config.hpp"
@@ -154,10 +155,17 @@ void write_analysis(const fs::path& dir, const Material& m, const fs::path& out,
     stats.push_back({s.phi, nc, 2 * nc / static_cast<double>(s.n), sa.mean, sp.mean, static_cast<double>(sp.n), sa.force_free_fraction,
                      sa.mean_bearing, sa.max_abs, dead_end_fraction(s.n, s.contact_ids), cov_rel, virial / (3 * V), kin.box,
                      kin.peculiar});
+    // Fabric and shape (issue 15), appended to the same row.
+    try {
+      const auto structure = structure_csv_row(structure_measures(s.position, s.id, s.contact_ids, s.F_jkr, s.L), s.r1);
+      stats.back().insert(stats.back().end(), structure.begin(), structure.end());
+    } catch (const std::invalid_argument& e) {  // a contact naming no particle, or coincident centres
+      throw std::runtime_error(fmt::format("{}: {}", path.string(), e.what()));
+    }
   }
   write_csv((out / "snapshot_stats.csv").string(),
             "phi,n_contacts,Z,F_mean_Fc,F_mean_pos_Fc,n_pos,force_free_fraction,F_mean_bearing_Fc,max_abs_F_Fc,dead_end_fraction,"
-            "cov_dF_rel,P_contact,P_kin_box,P_kin",
+            "cov_dF_rel,P_contact,P_kin_box,P_kin," + structure_csv_columns(),
             stats, rep.files);
   rep.snapshots = snaps.size();
 }
