@@ -28,3 +28,7 @@ dustdem_test(test_fabric test_fabric.cpp)
 add_test(NAME test_figures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
                  ${CMAKE_BINARY_DIR}/test_scratch/figures)
+# tools/figures.py on damaged copies of a tiny run: one line and exit 1 each, no traceback.
+add_test(NAME test_figures_bad_input
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures_bad_input.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
+                 ${CMAKE_BINARY_DIR}/test_scratch/figures_bad_input)
