@@ -14,11 +14,11 @@ for m in ice glass; do
   "$dustdem" --log-level warn analyze "$m"
 done
 /usr/bin/python3 "$figures" ice glass -o figs > figures.log 2>&1 || { cat figures.log; fail "figures.py exited $?"; }
-for f in fig1_box_phi0.04 fig1_box_phi0.10 fig2_fcum fig3_mean_force fig4_g fig5_Z fig6_pdiff fig7_fcum_runs pressure dissipation; do
+for f in fig1_box_phi0.04 fig1_box_phi0.10 fig2_fcum fig3_mean_force fig4_g fig5_Z fig6_pdiff fig7_fcum_runs pressure dissipation fabric_shape; do
   for ext in png pdf csv; do [ -s "figs/$f.$ext" ] || fail "figs/$f.$ext missing or empty"; done
 done
 # The overlay figures carry both runs, in the plot data and the CSV behind it.
-for f in fig3_mean_force fig4_g fig5_Z fig7_fcum_runs; do
+for f in fig3_mean_force fig4_g fig5_Z fig7_fcum_runs fabric_shape; do
   for m in ice glass; do head -1 figs/$f.csv | grep -q "$m" || fail "$f.csv has no $m column: $(head -1 figs/$f.csv)"; done
 done
 # Not a run directory: one line naming it, exit 1, no traceback.

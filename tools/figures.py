@@ -4,12 +4,15 @@
 usage: /usr/bin/python3 tools/figures.py RUN_DIR [MORE_RUN_DIRS...] -o FIGDIR
 
 Writes PNG and PDF of each figure and, beside each, the CSV of the data it shows.
+Bad input (a file missing, cut or not what dustdem writes) ends it with one line naming the
+file, and the line and column where there is one, and exit status 1.
 """
 import argparse
 import csv
 import json
 import math
 import os
+import re
 import sys
 
 import matplotlib
@@ -23,10 +26,99 @@ except ImportError:  # snapshots of the box need h5py; the other figures do not
     h5py = None
 
 
-def read_csv(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return {k: [float(r[k]) for r in rows] for k in (rows[0].keys() if rows else [])}
+class InputError(Exception):
+    """Bad input, as one line naming the file; main() prints it and exits 1. Only the readers
+    below raise it, so any other exception is a bug in this script and keeps its traceback."""
+
+
+def warn(message):
+    print("figures.py: warning: " + message, file=sys.stderr)
+
+
+def read_text(path, hint=""):
+    """The whole file as text; missing, unreadable or not UTF-8 is an InputError."""
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except FileNotFoundError:
+        raise InputError("%s: missing%s" % (path, hint)) from None
+    except OSError as e:
+        raise InputError("%s: cannot read (%s)" % (path, e.strerror)) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise InputError("%s: not a text file (byte %d is not UTF-8)" % (path, e.start)) from None
+
+
+# A number as dustdem writes it (fmt {:.10g} or {:.17g}), NaN and inf included; stricter than
+# float(), which also takes spaces and underscores.
+NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+
+
+def read_csv(path, columns, min_rows=0, growing=False, hint=""):
+    """Strict reader of the numeric CSVs dustdem writes: a header line, then rows of numbers,
+    every line ending in a newline. Returns {column: [values]}. `columns` must be in the header.
+
+    A last line without its newline is a cut file. The analysis/ files are written whole
+    (atomically), so there it is an error; a file a running compression appends to
+    (growing=True: kinetic_pressure.csv) may be read while its last row is being written, and
+    that row alone is left out with a warning, as `dustdem analyze` does for timeseries.csv."""
+    text = read_text(path, hint)
+    if not text:
+        raise InputError("%s: empty file" % path)
+    lines = text.split("\n")
+    if lines[-1]:
+        if growing and len(lines) > 1 and lines[0]:
+            warn("%s: line %d ends inside a row (a run still writing it); left out" % (path, len(lines)))
+        else:
+            raise InputError("%s: line %d is cut off (no newline at the end of the file)" % (path, len(lines)))
+    lines.pop()
+    header = lines[0].split(",")
+    if len(set(header)) != len(header):
+        raise InputError("%s: line 1: a column name appears twice" % path)
+    for c in columns:
+        if c not in header:
+            raise InputError("%s: no column %r%s" % (path, c, hint))
+    data = {c: [] for c in header}
+    for number, line in enumerate(lines[1:], start=2):
+        fields = line.split(",")
+        if len(fields) != len(header):
+            raise InputError("%s: line %d has %d fields, the header has %d" % (path, number, len(fields), len(header)))
+        for name, field in zip(header, fields):
+            if not NUMBER.fullmatch(field):
+                raise InputError("%s: line %d, column %r: %r is not a number" % (path, number, name, field[:40]))
+            data[name].append(float(field))
+    if len(lines) - 1 < min_rows:
+        raise InputError("%s: no data rows" % path if min_rows == 1 else "%s: fewer than %d data rows" % (path, min_rows))
+    return data
+
+
+def read_json_field(config, path, keys, kind):
+    """config[k1][k2]... of type kind, or an InputError naming the field."""
+    value = config
+    for k in keys:
+        if not isinstance(value, dict) or k not in value:
+            raise InputError("%s: no field %r" % (path, ".".join(keys)))
+        value = value[k]
+    if not isinstance(value, kind) or isinstance(value, bool):
+        what = kind.__name__ if isinstance(kind, type) else "number"
+        raise InputError("%s: field %r is %r, not a %s" % (path, ".".join(keys), value, what))
+    return value
+
+
+def read_snapshot(path):
+    """Positions, L and r1 of a snapshot (needs h5py); an unreadable file or a missing dataset is
+    an InputError."""
+    try:
+        with h5py.File(path, "r") as f:
+            pos = f["particles/position"][...]
+            L = float(f.attrs["L"])
+            r1 = float(f.attrs["r1"])
+    except (OSError, KeyError, TypeError, ValueError) as e:  # h5py's ways of saying "not this file"
+        raise InputError("%s: cannot read the snapshot (%s)" % (path, " ".join(str(e).split()))) from None
+    if pos.ndim != 2 or pos.shape[1] != 3:
+        raise InputError("%s: particles/position has shape %s, not [N, 3]" % (path, pos.shape))
+    return pos, L, r1
 
 
 def write_csv(path, columns, data):
@@ -38,29 +130,39 @@ def write_csv(path, columns, data):
 
 
 class Run:
+    # The series.csv columns the figures use.
+    SERIES = ("phi", "F_mean_Fc", "g", "g_pred", "g_pred_law", "Z", "Z_law", "P", "P_jkr", "P_damp", "P_kin")
+    DISSIPATION = ("phi", "W_damp", "W_roll", "W_slide", "W_twist", "W_break")
+    STRUCTURE = ("phi", "fabric_anisotropy", "force_fabric_anisotropy", "relative_asphericity")
+
     def __init__(self, path):
         self.path = path
         config = os.path.join(path, "config.json")
         if not os.path.isfile(config):
-            sys.exit("figures.py: %s has no config.json (not a dustdem run directory)" % path)
+            raise InputError("%s has no config.json (not a dustdem run directory)" % path)
         try:
-            with open(config) as f:
-                self.config = json.load(f)
-        except (OSError, ValueError) as e:
-            sys.exit("figures.py: %s: cannot read: %s" % (config, e))
-        self.label = "%s N=%d Cv=%g" % (self.config["material"]["name"], self.config["n"], self.config["cv"])
+            self.config = json.loads(read_text(config))
+        except json.JSONDecodeError as e:
+            raise InputError("%s: line %d, column %d: %s" % (config, e.lineno, e.colno, e.msg)) from None
+        self.label = "%s N=%d Cv=%g" % (read_json_field(self.config, config, ("material", "name"), str),
+                                        read_json_field(self.config, config, ("n",), int),
+                                        read_json_field(self.config, config, ("cv",), (int, float)))
         analysis = os.path.join(path, "analysis")
         if not os.path.isdir(analysis):
-            sys.exit("figures.py: %s has no analysis/ (run `dustdem analyze %s` first)" % (path, path))
+            raise InputError("%s has no analysis/ (run `dustdem analyze %s` first)" % (path, path))
         self.analysis = analysis
-        self.series = read_csv(os.path.join(analysis, "series.csv"))
+        hint = " (run `dustdem analyze %s` again)" % path
+        self.series = read_csv(os.path.join(analysis, "series.csv"), self.SERIES, min_rows=1, hint=hint)
         # Written since dustdem 0.2.0: the box-frame kinetic pressure beside the flow-relative one.
         kinetic = os.path.join(path, "kinetic_pressure.csv")
-        self.kinetic = read_csv(kinetic) if os.path.exists(kinetic) else None
-        self.dissipation = read_csv(os.path.join(analysis, "dissipation.csv"))
-        self.snapshot_tags = sorted(
-            f[len("fcum_all_"):-4] for f in os.listdir(analysis) if f.startswith("fcum_all_phi_")
-        )
+        self.kinetic = read_csv(kinetic, ("phi", "P_kin_box"), growing=True) if os.path.exists(kinetic) else None
+        self.dissipation = read_csv(os.path.join(analysis, "dissipation.csv"), self.DISSIPATION, min_rows=1, hint=hint)
+        self.structure = read_csv(os.path.join(analysis, "snapshot_stats.csv"), self.STRUCTURE, hint=hint)
+        try:
+            names = os.listdir(analysis)
+        except OSError as e:
+            raise InputError("%s: cannot list (%s)" % (analysis, e.strerror)) from None
+        self.snapshot_tags = sorted(m.group(1) for m in map(re.compile(r"fcum_all_(phi_\d+(?:\.\d+)?)\.csv").fullmatch, names) if m)
 
     def nearest_tag(self, phi):
         """The snapshot written at φ (within 5 %), or None: a run stopped early has none."""
@@ -70,10 +172,13 @@ class Run:
 
 def save(fig, figdir, name, columns, data):
     fig.tight_layout()
-    for ext in ("png", "pdf"):
-        fig.savefig(os.path.join(figdir, name + "." + ext), dpi=130)
+    try:
+        for ext in ("png", "pdf"):
+            fig.savefig(os.path.join(figdir, name + "." + ext), dpi=130)
+        write_csv(os.path.join(figdir, name + ".csv"), columns, data)
+    except OSError as e:  # a full disk or a folder taken away while drawing
+        raise InputError("%s: cannot write (%s)" % (e.filename or os.path.join(figdir, name), e.strerror)) from None
     plt.close(fig)
-    write_csv(os.path.join(figdir, name + ".csv"), columns, data)
     print("wrote", os.path.join(figdir, name + ".png"))
 
 
@@ -91,7 +196,7 @@ def fcum_figure(curves, title, figdir, name):
     fig, ax = plt.subplots(figsize=(6, 4.5))
     cols, data = [], []
     for label, path, style in curves:
-        d = read_csv(path)
+        d = read_csv(path, ("F_Fc", "f_cum_at_or_below"))
         ax.step(d["F_Fc"], d["f_cum_at_or_below"], style, where="post", label=label)
         cols += ["F_Fc " + label, "f_cum " + label]
         data += [d["F_Fc"], d["f_cum_at_or_below"]]
@@ -113,10 +218,7 @@ def box_snapshot(run, phi, figdir, name, slab_r1=4.0):
     if tag is None:
         print("figures.py: %s has no snapshot at phi = %g, skipping %s" % (run.path, phi, name))
         return
-    with h5py.File(os.path.join(run.path, "snapshots", tag + ".h5"), "r") as f:
-        pos = f["particles/position"][...]
-        L = float(f.attrs["L"])
-        r1 = float(f.attrs["r1"])
+    pos, L, r1 = read_snapshot(os.path.join(run.path, "snapshots", tag + ".h5"))
     keep = abs(pos[:, 2]) < slab_r1 * r1
     xs, ys, zs = pos[keep, 0] / r1, pos[keep, 1] / r1, pos[keep, 2] / r1
     h = L / r1 / 2
@@ -144,10 +246,17 @@ def main():
     ap.add_argument("runs", nargs="+")
     ap.add_argument("-o", "--output", required=True)
     args = ap.parse_args()
-    os.makedirs(args.output, exist_ok=True)
+    # Each run's tables are read and checked before anything is drawn; the per-snapshot files
+    # (fcum_*, pdiff_*, snapshots/*.h5) as the figure that shows them is drawn.
     runs = [Run(p) for p in args.runs]
     main_run = runs[0]
     out = args.output
+    if os.path.exists(out) and not os.path.isdir(out):
+        raise InputError("%s: exists and is not a directory (-o names the folder for the figures)" % out)
+    try:
+        os.makedirs(out, exist_ok=True)
+    except OSError as e:
+        raise InputError("%s: cannot create (%s)" % (out, e.strerror)) from None
 
     for phi, name in ((0.04, "fig1_box_phi0.04"), (0.1, "fig1_box_phi0.10")):
         box_snapshot(main_run, phi, out, name)
@@ -212,7 +321,7 @@ def main():
         fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
         cols, data = [], []
         for ax, delta in zip(axes, ("0.01", "0.001")):
-            d = read_csv(os.path.join(main_run.analysis, "pdiff_pos_d%s_%s.csv" % (delta, tag)))
+            d = read_csv(os.path.join(main_run.analysis, "pdiff_pos_d%s_%s.csv" % (delta, tag)), ("F_Fc", "p_diff"))
             ax.plot(d["F_Fc"], d["p_diff"], drawstyle="steps-mid")
             ax.set_xlabel("F / F_c")
             ax.set_ylabel("p_diff [1/F_c]")
@@ -234,10 +343,17 @@ def main():
         ax.loglog(s["phi"], [max(abs(v), 1e-30) for v in s[key]], style, label="|%s|" % key)
     cols, data = ["phi", "P", "P_jkr", "P_damp", "P_kin"], [s["phi"], s["P"], s["P_jkr"], s["P_damp"], s["P_kin"]]
     k = main_run.kinetic
-    if k is not None and len(k["phi"]) == len(s["phi"]):
-        ax.loglog(k["phi"], k["P_kin_box"], color="orange", lw=0.8, label="P_kin from box-frame v (not in P)")
+    # kinetic_pressure.csv has one row per block, as timeseries.csv (hence series.csv): the rows
+    # they share are the same blocks, so a run that went on after `analyze`, or a last row left
+    # out, shortens the shared part and the rest is NaN.
+    n = min(len(k["phi"]), len(s["phi"])) if k is not None else 0
+    if n and all(abs(a - b) <= 1e-9 * abs(b) for a, b in zip(k["phi"][:n], s["phi"][:n])):
+        ax.loglog(k["phi"][:n], k["P_kin_box"][:n], color="orange", lw=0.8, label="P_kin from box-frame v (not in P)")
         cols.append("P_kin_box")
-        data.append(k["P_kin_box"])
+        data.append(k["P_kin_box"][:n] + [math.nan] * (len(s["phi"]) - n))
+    elif n:
+        warn("%s: its phi column is not series.csv's; P_kin_box left out of the pressure figure"
+             % os.path.join(main_run.path, "kinetic_pressure.csv"))
     ax.set_xlabel("filling factor phi")
     ax.set_ylabel("pressure [Pa]")
     ax.legend()
@@ -256,6 +372,37 @@ def main():
     save(fig, out, "dissipation", ["phi", "W_damp", "W_roll", "W_slide", "W_twist", "W_break"],
          [d["phi"], d["W_damp"], d["W_roll"], d["W_slide"], d["W_twist"], d["W_break"]])
 
+    # Fabric and shape per snapshot (issue 15; definitions in src/analysis/fabric.hpp and
+    # gyration.hpp): the deviatoric anisotropy of <n n> and of the F_jkr-weighted fabric, and
+    # the relative asphericity b/R_g^2 of the positions unwrapped along the contacts.
+    with_snapshots = [r for r in runs if r.structure["phi"]]
+    if not with_snapshots:
+        print("figures.py: no snapshot rows in snapshot_stats.csv, skipping fabric_shape")
+    else:
+        fig, (ax_a, ax_b) = plt.subplots(1, 2, figsize=(10, 4.2))
+        cols, data = [], []
+        for r in with_snapshots:
+            st = r.structure
+            ax_a.loglog(st["phi"], st["fabric_anisotropy"], "o-", ms=4, label="<n n>, " + r.label)
+            ax_a.loglog(st["phi"], st["force_fabric_anisotropy"], "s--", ms=4, label="<F n n>/<F>, " + r.label)
+            ax_b.semilogx(st["phi"], st["relative_asphericity"], "o-", ms=4, label=r.label)
+            for c in Run.STRUCTURE:
+                cols.append(c + "_" + r.label)
+                data.append(st[c])
+        ax_a.set_xlabel("filling factor phi")
+        ax_a.set_ylabel("anisotropy sqrt(3/2 dev:dev) / tr")
+        ax_a.legend(fontsize=7)
+        ax_a.set_title("Fabric anisotropy (the F-weighted one is large where <F> ~ 0)", fontsize=10)
+        ax_b.set_xlabel("filling factor phi")
+        ax_b.set_ylabel("asphericity b / R_g^2")
+        ax_b.set_ylim(0, 1)
+        ax_b.legend(fontsize=7)
+        ax_b.set_title("Shape of the positions unwrapped along the contacts", fontsize=10)
+        save(fig, out, "fabric_shape", cols, padded(data))
+
 
 if __name__ == "__main__":
-    main()
+    try:
+        main()
+    except InputError as e:
+        sys.exit("figures.py: " + " ".join(str(e).split("\n")))
