@@ -15,6 +15,7 @@
 #include "io/h5.hpp"
 #include "io/snapshot_file.hpp"
 #include "analysis/analyze_run.hpp"
+#include "analysis/snapshot_structure.hpp"
 #include "run/production_run.hpp"
 #include "test_paths.hpp"
 
@@ -181,6 +182,27 @@ TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them
   for (const char* f : {"series.csv", "dissipation.csv", "snapshot_stats.csv", "fcum_all_phi_0.020.csv", "fcum_pos_phi_0.020.csv",
                         "pdiff_all_d0.01_phi_0.020.csv", "pdiff_pos_d0.001_phi_0.020.csv"})
     CHECK(fs::exists(dir + "/run/analysis/" + f));
+  // The fabric and shape of the snapshot end its row of snapshot_stats.csv (issue 15).
+  {
+    std::istringstream stats(slurp(dir + "/run/analysis/snapshot_stats.csv"));
+    std::string header, row;
+    std::getline(stats, header);
+    std::getline(stats, row);
+    const std::string cols = analysis::structure_csv_columns();
+    REQUIRE(header.size() > cols.size());
+    CHECK(header.substr(header.size() - cols.size()) == cols);
+    const auto expect = analysis::structure_csv_row(analysis::structure_measures(s.position, s.id, s.contact_ids, s.F_jkr, s.L), s.r1);
+    std::vector<double> fields;
+    for (std::size_t a = 0; a <= row.size();) {
+      const std::size_t comma = std::min(row.find(',', a), row.size());
+      fields.push_back(std::stod(row.substr(a, comma - a)));
+      a = comma + 1;
+    }
+    REQUIRE(fields.size() >= expect.size());
+    for (std::size_t k = 0; k < expect.size(); ++k)
+      CHECK(fields[fields.size() - expect.size() + k] == doctest::Approx(expect[k]).epsilon(1e-9));
+    CHECK(expect[0] + expect[1] + expect[2] == doctest::Approx(1.0));  // tr <n n> = 1
+  }
   CHECK_THROWS_WITH_AS(analysis::analyze_run(dir), doctest::Contains("no config.json"), std::runtime_error);
 
   // The time series of a run still writing it may end inside a row: that row alone is left out.
