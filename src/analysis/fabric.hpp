@@ -38,19 +38,20 @@ struct Fabric {
   double anisotropy = std::numeric_limits<double>::quiet_NaN();  // deviatoric_anisotropy(tensor)
 };
 
-// Scalar anisotropy of a symmetric tensor T with tr T > 0:
+// Scalar anisotropy of a symmetric tensor T with tr T ≠ 0:
 //   a = sqrt(3/2 · dev(T̂):dev(T̂)),  T̂ = T / tr T,  dev(T̂) = T̂ − I/3,
 // the deviatoric invariant (the form of the von Mises equivalent stress) of the normalised
 // fabric. Chosen because, for R = ⟨n⊗n⟩ of any contact set, it lies in [0, 1]: 0 for an
 // isotropic fabric (R = I/3), 1 when every contact is along one direction, 1/2 for normals
-// spread evenly in a plane; for an axisymmetric fabric it is R_3 − R_1 (axial minus
-// transverse principal value). It needs no model of the normal density. The usual
-// second-order expansion of that density, E(n) = (1/4π)[1 + a_ij n_i n_j] with
-// a_ij = (15/2) dev(R) (Rothenburg & Bathurst 1989 in 2D, Ouadfel & Rothenburg 2001 in 3D),
-// written for the axisymmetric case as E = (1/4π)[1 + a_c (3 cos²θ − 1)], has
-// R_3 − R_1 = (2/5) a_c, so a_c = (5/2) a (checked in tests/test_fabric.cpp by integrating
-// that density). For a tensor with weights of both signs (the force-weighted fabric) the
-// bound [0, 1] no longer holds. NaN for tr T = 0 (no contacts: undefined).
+// spread evenly in a plane; for an axisymmetric fabric (principal values R_axial and twice
+// R_transverse) it is |R_axial − R_transverse| = R_3 − R_1. It needs no model of the normal
+// density E(n). Its link to the usual one: the second-order expansion
+// E(n) = (1/4π)[1 + a_ij n_i n_j], a_ij = (15/2) dev(R) (Ouadfel & Rothenburg 2001, the 3D
+// form of the Fourier expansion of Rothenburg & Bathurst 1989), written for the axisymmetric
+// case as E = (1/4π)[1 + a_c (3 cos²θ − 1)], gives R_axial − R_transverse = (2/5) a_c, so
+// a_c = (5/2) a (checked in tests/test_fabric.cpp by integrating that density). For weights
+// of both signs (the force-weighted fabric) the bound [0, 1] no longer holds. NaN for
+// tr T = 0 (no contacts: undefined).
 double deviatoric_anisotropy(const Eigen::Matrix3d& T);
 
 // R = Σ w_k n_k⊗n_k / Σ w_k with its sorted eigenvalues (Eigen::SelfAdjointEigenSolver) and
