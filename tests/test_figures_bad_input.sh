@@ -76,6 +76,10 @@ expect_error fcum_cut "fcum_cut/analysis/fcum_all_phi_0.100.csv: line [0-9]+ .*c
 copy stats_cut; cut_mid_row stats_cut/analysis/snapshot_stats.csv
 expect_error stats_cut "stats_cut/analysis/snapshot_stats.csv: line [0-9]+ .*cut" stats_cut -o figs
 
+# An analysis written before the fabric columns (issue 15) existed: named, with what to do.
+copy stats_old; cut -d, -f1-14 good/analysis/snapshot_stats.csv > stats_old/analysis/snapshot_stats.csv
+expect_error stats_old "stats_old/analysis/snapshot_stats.csv: no column 'fabric_anisotropy' \\(run .dustdem analyze stats_old. again\\)" stats_old -o figs
+
 copy snapshot_garbage; echo "not hdf5" > snapshot_garbage/snapshots/phi_0.040.h5
 expect_error snapshot_garbage "snapshot_garbage/snapshots/phi_0.040.h5: " snapshot_garbage -o figs
 
