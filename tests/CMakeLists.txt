@@ -6,7 +6,8 @@ function(dustdem_test name)
   add_executable(${name} ${ARGN})
   target_link_libraries(${name} PRIVATE dustdem_test_main doctest::doctest dustdem_core)
   target_compile_definitions(${name} PRIVATE DUSTDEM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
-                                             DUSTDEM_BINARY="$<TARGET_FILE:dustdem>")
+                                             DUSTDEM_BINARY="$<TARGET_FILE:dustdem>"
+                                             DUSTDEM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
@@ -22,6 +23,7 @@ dustdem_test(test_engine_box test_engine_box.cpp)
 dustdem_test(test_production test_production.cpp)
 dustdem_test(test_compression_physics test_compression_physics.cpp)
 dustdem_test(test_analysis test_analysis.cpp)
+dustdem_test(test_records test_records.cpp)
 dustdem_test(test_fabric test_fabric.cpp)
 
 # tools/figures.py on a tiny run (needs /usr/bin/python3 with matplotlib and h5py: tools/setup.sh).

@@ -102,12 +102,13 @@ class Reader {
   // The group holds exactly these datasets (a missing or a foreign one names itself).
   void expect_exactly(std::string_view group, std::vector<std::string> names) const {
     const auto present = h_.list(std::string(group));
+    const auto full = [&](const std::string& n) { return group == "/" ? n : path_in(group, n); };
     for (const auto& n : names)
       if (std::find(present.begin(), present.end(), n) == present.end())
-        throw std::runtime_error(fmt::format("{}: missing dataset '{}/{}'", h_.path(), group, n));
+        throw std::runtime_error(fmt::format("{}: missing dataset '{}'", h_.path(), full(n)));
     for (const auto& n : present)
       if (std::find(names.begin(), names.end(), n) == names.end())
-        throw std::runtime_error(fmt::format("{}: unexpected dataset '{}/{}' (not in schema {})", h_.path(), group, n,
+        throw std::runtime_error(fmt::format("{}: unexpected dataset '{}' (not in schema {})", h_.path(), full(n),
                                              kCheckpointSchemaVersion));
   }
 
