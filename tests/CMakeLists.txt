@@ -27,3 +27,4 @@ dustdem_test(test_analysis test_analysis.cpp)
 add_test(NAME test_figures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
                  ${CMAKE_BINARY_DIR}/test_scratch/figures)
+dustdem_test(test_xdmf test_xdmf.cpp)

@@ -17,6 +17,7 @@
 #include "io/aggregate_file.hpp"
 #include "io/atomic_write.hpp"
 #include "io/snapshot_file.hpp"
+#include "io/xdmf_file.hpp"
 
 namespace dustdem::app {
 
@@ -120,17 +121,25 @@ void add_export_command(CLI::App& app) {
   auto input = std::make_shared<std::string>();
   auto data = std::make_shared<std::string>();
   auto dump = std::make_shared<std::string>();
+  auto xdmf = std::make_shared<bool>(false);
   auto force = std::make_shared<bool>(false);
-  auto* cmd = app.add_subcommand("export", "write an aggregate (LAMMPS data) or a snapshot (LAMMPS dump) for LAMMPS/OVITO");
-  cmd->add_option("input", *input, "aggregate file or snapshot (.h5)")->required();
+  auto* cmd = app.add_subcommand("export", "write an aggregate (LAMMPS data) or a snapshot (LAMMPS dump) for LAMMPS/OVITO, "
+                                           "or a run's run.xdmf for ParaView");
+  cmd->add_option("input", *input, "aggregate file or snapshot (.h5), or a run directory with --xdmf")->required();
   auto* d = cmd->add_option("--lammps-data", *data, "LAMMPS data file of an aggregate (atom_style sphere, SI units)");
   auto* u = cmd->add_option("--lammps,--lammps-dump", *dump, "LAMMPS text dump of a snapshot (one frame)");
+  auto* x = cmd->add_flag("--xdmf", *xdmf, "rebuild RUN_DIR/run.xdmf and the network files beside the snapshots (ParaView)");
   d->excludes(u);
+  x->excludes(d)->excludes(u);
   cmd->add_flag("--force", *force, "overwrite an existing output file");
-  cmd->callback([input, data, dump, force] {
-    if (!data->empty()) export_lammps_data(*input, *data, *force);
+  cmd->callback([input, data, dump, xdmf, force] {
+    if (*xdmf) {
+      const RunXdmfReport r = export_run_xdmf(*input);
+      spdlog::info("wrote {} ({} time steps, {} network files)", (std::filesystem::path(*input) / "run.xdmf").string(), r.steps,
+                   r.network_files_written);
+    } else if (!data->empty()) export_lammps_data(*input, *data, *force);
     else if (!dump->empty()) export_lammps_dump(*input, *dump, *force);
-    else throw std::invalid_argument("export: give --lammps-data OUT.data (aggregate) or --lammps OUT.dump (snapshot)");
+    else throw std::invalid_argument("export: give --lammps-data OUT.data (aggregate), --lammps OUT.dump (snapshot) or --xdmf (run directory)");
   });
 }
 

@@ -22,6 +22,7 @@
 #include "io/checkpoint_file.hpp"
 #include "io/snapshot_file.hpp"
 #include "io/timeseries_csv.hpp"
+#include "io/xdmf_file.hpp"
 #include "run/block_averager.hpp"
 
 namespace dustdem {
@@ -150,6 +151,7 @@ class Run {
   void write_snapshot_now(double phi_mark) {
     const std::string path = (fs::path(cfg_.run_dir) / "snapshots" / fmt::format("phi_{:.3f}.h5", phi_mark)).string();
     write_snapshot(path, sim_, cfg_.program_version);
+    update_run_xdmf(cfg_.run_dir);
     spdlog::info("snapshot {} (phi = {:.5f}, step {})", path, sim_.filling_factor(), sim_.step_count());
   }
 
