@@ -132,12 +132,14 @@ TEST_CASE("export_run_xdmf: temporal collection of every snapshot, companions on
   CHECK(report.steps == 2);
   CHECK(report.network_files_written == 2);
   const std::string text = slurp(dir + "/run.xdmf");
-  CHECK(count(text, "CollectionType=\"Temporal\"") == 1);
-  CHECK(count(text, "CollectionType=\"Spatial\"") == 2);
-  // Time in t_c, increasing.
+  // Three temporal collections, each with one grid per snapshot; time in t_c, increasing.
+  for (const char* kind : {"particles", "contacts", "box"})
+    CHECK(count(text, std::string("<Grid Name=\"") + kind + "\" GridType=\"Collection\" CollectionType=\"Temporal\">") == 1);
+  CHECK(count(text, "CollectionType=") == 3);
+  CHECK(count(text, "<Time Value=\"100\"/>") == 3);
+  CHECK(count(text, "<Time Value=\"250\"/>") == 3);
+  CHECK(count(text, "<Time ") == 6);
   const auto t1 = text.find("<Time Value=\"100\"/>"), t2 = text.find("<Time Value=\"250\"/>");
-  REQUIRE(t1 != std::string::npos);
-  REQUIRE(t2 != std::string::npos);
   CHECK(t1 < t2);
   // Paths relative to the run directory.
   CHECK(text.find("snapshots/phi_0.010.h5:/particles/position") != std::string::npos);
@@ -191,7 +193,7 @@ TEST_CASE("update_run_xdmf: adds the new snapshot, remakes a stale companion, sk
   const std::string dir = make_run("xdmf_update", {a}, {"0.010"});
   update_run_xdmf(dir);
   REQUIRE(fs::exists(dir + "/run.xdmf"));
-  CHECK(count(slurp(dir + "/run.xdmf"), "CollectionType=\"Spatial\"") == 1);
+  CHECK(count(slurp(dir + "/run.xdmf"), "<Time ") == 3);
 
   // A second snapshot appears, and the first is rewritten with one contact fewer (a resumed
   // run rewrites a snapshot): both companions must follow.
@@ -208,7 +210,7 @@ TEST_CASE("update_run_xdmf: adds the new snapshot, remakes a stale companion, sk
   { std::ofstream(dir + "/snapshots/phi_0.030.h5") << "truncated";  }
   update_run_xdmf(dir);  // must not throw
   const std::string text = slurp(dir + "/run.xdmf");
-  CHECK(count(text, "CollectionType=\"Spatial\"") == 2);
+  CHECK(count(text, "<Time ") == 6);
   CHECK(text.find("phi_0.030") == std::string::npos);
   CHECK(count(text, "TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"2\"") == 1);
   CHECK(count(text, "TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"3\"") == 1);
@@ -225,7 +227,7 @@ TEST_CASE("update_run_xdmf: adds the new snapshot, remakes a stale companion, sk
   CHECK_FALSE(fs::exists(empty + "/run.xdmf"));
 }
 
-TEST_CASE("run_xdmf_text: a step without contacts has particles and box only") {
+TEST_CASE("run_xdmf_text: a step without contacts has an empty network grid") {
   XdmfStep s;
   s.name = "phi_0.010";
   s.snapshot = "snapshots/phi_0.010.h5";
@@ -234,8 +236,10 @@ TEST_CASE("run_xdmf_text: a step without contacts has particles and box only") {
   s.n_particles = 5;
   s.n_points = 5;
   const std::string text = run_xdmf_text({s});
-  CHECK(text.find("Name=\"contacts\"") == std::string::npos);
-  CHECK(text.find("Name=\"particles\"") != std::string::npos);
-  CHECK(text.find("Name=\"box\"") != std::string::npos);
-  CHECK(text.find("NumberOfElements=\"5\"") != std::string::npos);
+  // Not left out: ParaView would show the previous step's network at this time.
+  CHECK(count(text, "<Time Value=\"0\"/>") == 3);
+  CHECK(text.find("<Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\" NodesPerElement=\"1\"/>") != std::string::npos);
+  CHECK(text.find("contacts/F_jkr") == std::string::npos);
+  CHECK(text.find("-1 -1 -1 1 -1 -1") != std::string::npos);
+  CHECK(text.find("Polyvertex\" NumberOfElements=\"5\"") != std::string::npos);
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <numeric>
 #include <stdexcept>
 #include <unordered_map>
 
@@ -82,6 +83,9 @@ void write_network_file(const std::string& path, const std::string& snapshot_pat
   std::filesystem::create_directories(std::filesystem::path(path).parent_path());
   write_atomically(path, /*overwrite=*/true, [&](const std::string& tmp) {
     const auto f = h5::File::create(tmp);
+    std::vector<std::int64_t> vertices(static_cast<std::size_t>(g.n_particles));
+    std::iota(vertices.begin(), vertices.end(), std::int64_t{0});
+    f.write("vertices", vertices, 1);
     f.write("points", g.points, 3);
     f.write("lines", g.lines, 2);
     f.write("image_of", g.image_of, 1);

@@ -5,6 +5,8 @@
 // companion from the snapshots.
 //   /points [N+M,3]   the particle centres in the snapshot's row order, then M image points
 //   /lines [Nc,2]     int64 point indices of each contact, in the snapshot's contact order
+//   /vertices [N]     int64 0 … N−1, the particles' vertex cells (the Xdmf3 readers make no
+//                     cells for a Polyvertex topology without connectivity)
 //   /image_of [M]     int64 snapshot row of the particle each image point is an image of
 //   /xi_norm, /zeta_norm [Nc]   |ξ|, |ζ| [m]
 //   root attributes: format, schema_version, snapshot (file name), snapshot_step,

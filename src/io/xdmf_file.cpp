@@ -6,6 +6,7 @@
 #include <fstream>
 #include <optional>
 #include <stdexcept>
+#include <utility>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -36,13 +37,20 @@ void attribute(std::string& out, const std::string& name, const char* center, co
 
 // Per-step numbers ParaView shows as field data of the particles block.
 void field(std::string& out, const std::string& name, double v) {
-  attribute(out, name, "Grid", fmt::format("<DataItem Dimensions=\"1\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">{:.17g}</DataItem>", v));
+  attribute(out, name, "Grid", fmt::format("<DataItem Dimensions=\"1\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">{}</DataItem>", v));
+}
+
+// Every grid carries its own time: the three kinds are three temporal collections.
+void open_grid(std::string& out, const XdmfStep& s) {
+  out += fmt::format("    <Grid Name=\"{}\" GridType=\"Uniform\">\n      <Time Value=\"{}\"/>\n", s.name, s.t_tc);
 }
 
 void particles_grid(std::string& out, const XdmfStep& s) {
   const std::int64_t n = s.n_particles;
-  out += "    <Grid Name=\"particles\" GridType=\"Uniform\">\n";
-  out += fmt::format("      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\"/>\n", n);
+  open_grid(out, s);
+  // Explicit connectivity: without it the Xdmf3 readers make no cells and ParaView draws nothing.
+  out += fmt::format("      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n        {}\n      </Topology>\n", n,
+                     hdf_item(s.network, "vertices", n, 1, true));
   out += fmt::format("      <Geometry GeometryType=\"XYZ\">\n        {}\n      </Geometry>\n", hdf_item(s.snapshot, "particles/position", n, 3, false));
   attribute(out, "radius", "Node", hdf_item(s.snapshot, "particles/radius", n, 1, false));
   attribute(out, "id", "Node", hdf_item(s.snapshot, "particles/id", n, 1, true));
@@ -57,7 +65,14 @@ void particles_grid(std::string& out, const XdmfStep& s) {
 
 void contacts_grid(std::string& out, const XdmfStep& s) {
   const std::int64_t nc = s.n_contacts;
-  out += "    <Grid Name=\"contacts\" GridType=\"Uniform\">\n";
+  open_grid(out, s);
+  if (nc == 0) {
+    // An empty HDF5 dataset is no valid XDMF item, and a missing step would show the previous
+    // step's network: an empty topology, which every ParaView XDMF reader takes.
+    out += "      <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"0\" NodesPerElement=\"1\"/>\n";
+    out += fmt::format("      <Geometry GeometryType=\"XYZ\">\n        {}\n      </Geometry>\n    </Grid>\n", hdf_item(s.network, "points", s.n_points, 3, false));
+    return;
+  }
   out += fmt::format("      <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"{}\">\n        {}\n      </Topology>\n",
                      nc, hdf_item(s.network, "lines", nc, 2, true));
   out += fmt::format("      <Geometry GeometryType=\"XYZ\">\n        {}\n      </Geometry>\n", hdf_item(s.network, "points", s.n_points, 3, false));
@@ -72,11 +87,11 @@ void contacts_grid(std::string& out, const XdmfStep& s) {
 void box_grid(std::string& out, const XdmfStep& s) {
   std::string corners, edges;
   for (int k = 0; k < 8; ++k)
-    corners += fmt::format(" {:.17g} {:.17g} {:.17g}", (k & 1 ? 0.5 : -0.5) * s.L, (k & 2 ? 0.5 : -0.5) * s.L, (k & 4 ? 0.5 : -0.5) * s.L);
+    corners += fmt::format(" {} {} {}", (k & 1 ? 0.5 : -0.5) * s.L, (k & 2 ? 0.5 : -0.5) * s.L, (k & 4 ? 0.5 : -0.5) * s.L);
   for (int k = 0; k < 8; ++k)
     for (int bit = 1; bit < 8; bit <<= 1)
       if (!(k & bit)) edges += fmt::format(" {} {}", k, k | bit);
-  out += "    <Grid Name=\"box\" GridType=\"Uniform\">\n";
+  open_grid(out, s);
   out += fmt::format("      <Topology TopologyType=\"Polyline\" NodesPerElement=\"2\" NumberOfElements=\"12\">\n"
                      "        <DataItem Dimensions=\"12 2\" NumberType=\"Int\" Format=\"XML\">{}</DataItem>\n      </Topology>\n", edges);
   out += fmt::format("      <Geometry GeometryType=\"XYZ\">\n        <DataItem Dimensions=\"8 3\" NumberType=\"Float\" Precision=\"8\" Format=\"XML\">{}</DataItem>\n"
@@ -146,18 +161,19 @@ void write_run_xdmf(const fs::path& run_dir, std::vector<XdmfStep> steps) {
 }  // namespace
 
 std::string run_xdmf_text(const std::vector<XdmfStep>& steps) {
+  // Three temporal collections (particles, contacts, box) rather than one of spatial
+  // collections: ParaView's XDMF readers rename the blocks of a spatial collection at every
+  // step ("contacts", "contacts[1]", ...), so a block chosen in one step is lost in the next;
+  // with one collection per kind the block names stay "particles", "contacts", "box".
   std::string out = "<?xml version=\"1.0\" ?>\n<Xdmf Version=\"3.0\">\n <Domain>\n";
-  out += "  <Grid Name=\"run\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-  for (const auto& s : steps) {
-    out += fmt::format("   <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Spatial\">\n", s.name);
-    out += fmt::format("    <Time Value=\"{:.17g}\"/>\n", s.t_tc);
-    particles_grid(out, s);
-    // An empty HDF5 dataset is not a valid XDMF item: a step without contacts has no network.
-    if (s.n_contacts > 0) contacts_grid(out, s);
-    box_grid(out, s);
-    out += "   </Grid>\n";
+  const std::pair<const char*, void (*)(std::string&, const XdmfStep&)> kinds[] = {
+      {"particles", particles_grid}, {"contacts", contacts_grid}, {"box", box_grid}};
+  for (const auto& [kind, grid] : kinds) {
+    out += fmt::format("  <Grid Name=\"{}\" GridType=\"Collection\" CollectionType=\"Temporal\">\n", kind);
+    for (const auto& s : steps) grid(out, s);
+    out += "  </Grid>\n";
   }
-  out += "  </Grid>\n </Domain>\n</Xdmf>\n";
+  out += " </Domain>\n</Xdmf>\n";
   return out;
 }
 

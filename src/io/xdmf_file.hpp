@@ -1,11 +1,15 @@
 #pragma once
-// RUN_DIR/run.xdmf: one XDMF 3 file for the whole run, a temporal collection with one step
-// per snapshot (Time = t_tc) so that ParaView plays the compression. Each step is a spatial
-// collection of three grids:
-//   particles  Polyvertex; radius, id, velocity, angular_velocity (from the snapshot)
-//   contacts   Polyline cells (2 nodes each), one per contact, on the points of the snapshot's
-//              network companion (network_file.hpp); cell attributes F_jkr, F_damp, x, d,
-//              phi_twist from the snapshot, xi_norm = |ξ| and zeta_norm = |ζ| from the companion
+// RUN_DIR/run.xdmf: one XDMF 3 file for the whole run, so that ParaView plays the
+// compression. It holds three temporal collections, "particles", "contacts" and "box", each
+// with one grid per snapshot (<Time Value> = t_tc); one collection per kind rather than one
+// temporal collection of spatial ones, because ParaView renames the blocks of a spatial
+// collection at every step and so loses a block selection (colour, visibility) while playing.
+//   particles  Polyvertex (connectivity from the companion); radius, id, velocity,
+//              angular_velocity from the snapshot; field data phi, L, t_tc, step
+//   contacts   Polyline cells (2 nodes each), one per contact in the snapshot's order, on the
+//              points of the snapshot's network companion (network_file.hpp); cell attributes
+//              F_jkr, F_damp, x, d, phi_twist from the snapshot, xi_norm = |ξ| and
+//              zeta_norm = |ζ| from the companion; an empty grid for a step without contacts
 //   box        the outline of [−L/2, L/2]³: 8 points, 12 line cells, inline
 // Paths inside are relative to RUN_DIR, so a run directory can be moved or copied as a whole.
 // The per-snapshot .xdmf files (particles only) are still written beside each snapshot.
