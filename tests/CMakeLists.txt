@@ -22,9 +22,16 @@ dustdem_test(test_engine_box test_engine_box.cpp)
 dustdem_test(test_production test_production.cpp)
 dustdem_test(test_compression_physics test_compression_physics.cpp)
 dustdem_test(test_analysis test_analysis.cpp)
+dustdem_test(test_xdmf test_xdmf.cpp)
 
 # tools/figures.py on a tiny run (needs /usr/bin/python3 with matplotlib and h5py: tools/setup.sh).
 add_test(NAME test_figures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
                  ${CMAKE_BINARY_DIR}/test_scratch/figures)
-dustdem_test(test_xdmf test_xdmf.cpp)
+
+# run.xdmf read by ParaView (pvbatch) on a tiny run; skipped (exit 77) without paraview,
+# python3-paraview and h5py.
+add_test(NAME test_paraview
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh $<TARGET_FILE:dustdem> ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.py
+                 ${CMAKE_BINARY_DIR}/test_scratch/paraview)
+set_tests_properties(test_paraview PROPERTIES SKIP_RETURN_CODE 77)
