@@ -60,6 +60,8 @@ void particles_grid(std::string& out, const XdmfStep& s) {
   field(out, "L", s.L);
   field(out, "t_tc", s.t_tc);
   field(out, "step", static_cast<double>(s.step));
+  field(out, "r1", s.r1);  // so that a ParaView script can scale tubes and forces (F / Fc)
+  field(out, "Fc", s.Fc);
   out += "    </Grid>\n";
 }
 
@@ -128,7 +130,7 @@ XdmfStep step_entry(const fs::path& snapshot, const SnapshotData& s, std::int64_
   e.name = snapshot.stem().string();
   e.snapshot = (fs::path("snapshots") / snapshot.filename()).string();
   e.network = network_file_path(e.snapshot);
-  e.t_tc = s.t_tc; e.L = s.L; e.phi = s.phi; e.step = s.step; e.n_particles = s.n;
+  e.t_tc = s.t_tc; e.L = s.L; e.phi = s.phi; e.r1 = s.r1; e.Fc = s.Fc; e.step = s.step; e.n_particles = s.n;
   e.n_contacts = n_contacts;
   e.n_points = n_points;
   return e;
@@ -141,6 +143,7 @@ SnapshotData read_snapshot_header(const std::string& path, std::int64_t* n_conta
     throw std::runtime_error(fmt::format("{}: not a dustdem snapshot", path));
   SnapshotData s;
   s.t_tc = f.get_double("t_tc"); s.L = f.get_double("L"); s.phi = f.get_double("phi");
+  s.r1 = f.get_double("r1"); s.Fc = f.get_double("Fc");
   s.n = f.get_int("n"); s.step = f.get_int("step");
   *n_contacts = f.get_int("n_contacts");
   return s;

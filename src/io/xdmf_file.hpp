@@ -5,7 +5,7 @@
 // temporal collection of spatial ones, because ParaView renames the blocks of a spatial
 // collection at every step and so loses a block selection (colour, visibility) while playing.
 //   particles  Polyvertex (connectivity from the companion); radius, id, velocity,
-//              angular_velocity from the snapshot; field data phi, L, t_tc, step
+//              angular_velocity from the snapshot; field data phi, L, t_tc, step, r1, Fc
 //   contacts   Polyline cells (2 nodes each), one per contact in the snapshot's order, on the
 //              points of the snapshot's network companion (network_file.hpp); cell attributes
 //              F_jkr, F_damp, x, d, phi_twist from the snapshot, xi_norm = |ξ| and
@@ -24,7 +24,7 @@ struct XdmfStep {
   std::string name;          // phi_0.010
   std::string snapshot;      // snapshots/phi_0.010.h5, relative to the run directory
   std::string network;       // snapshots/network/phi_0.010.network.h5
-  double t_tc = 0, L = 0, phi = 0;
+  double t_tc = 0, L = 0, phi = 0, r1 = 0, Fc = 0;
   std::int64_t step = 0, n_particles = 0, n_contacts = 0, n_points = 0;  // n_points: network grid
 };
 
