@@ -23,6 +23,7 @@ dustdem_test(test_production test_production.cpp)
 dustdem_test(test_compression_physics test_compression_physics.cpp)
 dustdem_test(test_analysis test_analysis.cpp)
 dustdem_test(test_xdmf test_xdmf.cpp)
+add_dependencies(test_xdmf dustdem)
 
 # tools/figures.py on a tiny run (needs /usr/bin/python3 with matplotlib and h5py: tools/setup.sh).
 add_test(NAME test_figures

@@ -1,8 +1,12 @@
 // run.xdmf and the network companions (issue 15): the XML, the line cells, the image points
 // of contacts across a periodic face, and what happens with an unreadable snapshot.
 #include <doctest/doctest.h>
+#include <sys/wait.h>
 
+#include <array>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -76,6 +80,21 @@ std::string make_run(const std::string& name, const std::vector<HandSnapshot>& s
   fs::create_directories(dir + "/snapshots");
   for (std::size_t k = 0; k < snaps.size(); ++k) write_hand_snapshot(dir + "/snapshots/phi_" + tags[k] + ".h5", snaps[k]);
   return dir;
+}
+
+struct Result {
+  int rc;
+  std::string output;
+};
+
+Result run_dustdem(const std::string& args) {
+  const std::string cmd = dustdem_binary() + " " + args + " 2>&1";
+  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
+  std::string out;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
+  const int status = pclose(pipe.release());
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 }  // namespace
@@ -242,4 +261,28 @@ TEST_CASE("run_xdmf_text: a step without contacts has an empty network grid") {
   CHECK(text.find("contacts/F_jkr") == std::string::npos);
   CHECK(text.find("-1 -1 -1 1 -1 -1") != std::string::npos);
   CHECK(text.find("Polyvertex\" NumberOfElements=\"5\"") != std::string::npos);
+}
+
+TEST_CASE("compress writes run.xdmf after each snapshot; export RUN_DIR --xdmf rebuilds the same file") {
+  const std::string dir = test_dir("xdmf_cli");
+  REQUIRE(run_dustdem("--log-level warn aggregate --n 128 --seed 2 -o " + dir + "/a.h5").rc == 0);
+  REQUIRE(run_dustdem("--log-level warn compress " + dir + "/a.h5 -o " + dir + "/r --cv 1e-4 --kn 0.1 --phi-stop 0.021 --snapshot-phi 0.01,0.02 --threads 1").rc == 0);
+  const std::string hook = slurp(dir + "/r/run.xdmf");
+  CHECK(count(hook, "<Time ") == 6);  // 2 snapshots × 3 collections
+  CHECK(fs::exists(dir + "/r/snapshots/network/phi_0.010.network.h5"));
+  CHECK(fs::exists(dir + "/r/snapshots/network/phi_0.020.network.h5"));
+  CHECK(fs::exists(dir + "/r/snapshots/phi_0.020.xdmf"));  // the per-snapshot files stay
+  fs::remove(dir + "/r/run.xdmf");
+  fs::remove_all(dir + "/r/snapshots/network");
+  const auto ok = run_dustdem("export " + dir + "/r --xdmf");
+  CHECK(ok.rc == 0);
+  CHECK(ok.output.find("2 time steps") != std::string::npos);
+  CHECK(slurp(dir + "/r/run.xdmf") == hook);
+  // An aggregate file is not a run directory; --xdmf goes with neither LAMMPS option.
+  const auto bad = run_dustdem("export " + dir + "/a.h5 --xdmf");
+  CHECK(bad.rc != 0);
+  CHECK(bad.output.find("not a directory") != std::string::npos);
+  CHECK(count(bad.output, "\n") == 1);
+  CHECK(run_dustdem("export " + dir + "/r --xdmf --lammps " + dir + "/x.dump").rc != 0);
+  CHECK_FALSE(fs::exists(dir + "/x.dump"));
 }
