@@ -19,7 +19,7 @@ def parse():
     p.add_argument("run_dir")
     p.add_argument("--phi", type=float, default=None, help="the snapshot nearest this filling factor (default: the last)")
     p.add_argument("-o", "--output", default="force_network.png")
-    p.add_argument("--size", type=int, nargs=2, default=[1600, 1200], metavar=("W", "H"))
+    p.add_argument("--size", type=int, nargs=2, default=[1280, 960], metavar=("W", "H"))
     p.add_argument("--tube", type=float, default=0.22, help="tube radius in r1")
     p.add_argument("--clip", type=float, default=98.0, help="colour range: this percentile of |F_jkr|, symmetric about 0")
     p.add_argument("--no-particles", action="store_true", help="draw the contacts and the box only")
