@@ -141,6 +141,8 @@ SnapshotData read_snapshot_header(const std::string& path, std::int64_t* n_conta
   const auto f = h5::File::open_read(path);
   if (!f.has_attribute("format") || f.get_string("format") != "dustdem-snapshot")
     throw std::runtime_error(fmt::format("{}: not a dustdem snapshot", path));
+  if (f.get_int("schema_version") != kSnapshotSchemaVersion)
+    throw std::runtime_error(fmt::format("{}: snapshot schema_version {} is not supported", path, f.get_int("schema_version")));
   SnapshotData s;
   s.t_tc = f.get_double("t_tc"); s.L = f.get_double("L"); s.phi = f.get_double("phi");
   s.r1 = f.get_double("r1"); s.Fc = f.get_double("Fc");
