@@ -25,6 +25,8 @@ dustdem_test(test_compression_physics test_compression_physics.cpp)
 dustdem_test(test_analysis test_analysis.cpp)
 dustdem_test(test_records test_records.cpp)
 dustdem_test(test_fabric test_fabric.cpp)
+dustdem_test(test_xdmf test_xdmf.cpp)
+add_dependencies(test_xdmf dustdem)
 
 # tools/figures.py on a tiny run (needs /usr/bin/python3 with matplotlib and h5py: tools/setup.sh).
 add_test(NAME test_figures
@@ -34,3 +36,10 @@ add_test(NAME test_figures
 add_test(NAME test_figures_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures_bad_input.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
                  ${CMAKE_BINARY_DIR}/test_scratch/figures_bad_input)
+
+# run.xdmf read by ParaView (pvbatch) on a tiny run; skipped (exit 77) without paraview,
+# python3-paraview and h5py.
+add_test(NAME test_paraview
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh $<TARGET_FILE:dustdem> ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.py
+                 ${CMAKE_BINARY_DIR}/test_scratch/paraview)
+set_tests_properties(test_paraview PROPERTIES SKIP_RETURN_CODE 77)

@@ -29,7 +29,7 @@ bool RunDirectory::holds_results() const {
 }
 
 void RunDirectory::clear_results() const {
-  for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis",
+  for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "run.xdmf", "analysis",
                           "analysis.partial", "analysis.old"})
     fs::remove_all(fs::path(path_) / old);
 }

@@ -20,6 +20,7 @@
 #include "io/run_log.hpp"
 #include "io/snapshot_file.hpp"
 #include "io/timeseries_csv.hpp"
+#include "io/xdmf_file.hpp"
 #include "run/block_averager.hpp"
 #include "run/snapshot_content.hpp"
 
@@ -112,6 +113,7 @@ class Run {
   void write_snapshot_now(double phi_mark) {
     const std::string path = RunDirectory(cfg_.run_dir).snapshot_path(phi_mark);
     write_snapshot(path, snapshot_of(sim_, cfg_.program_version));
+    update_run_xdmf(cfg_.run_dir);
     spdlog::info("snapshot {} (phi = {:.5f}, step {})", path, sim_.filling_factor(), sim_.step_count());
   }
 
