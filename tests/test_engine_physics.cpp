@@ -223,3 +223,13 @@ TEST_CASE("bonds started at equilibrium: every bond at x = 1, and no snap-in ene
   CHECK(motion_touching > 1e-3 * release);
   CHECK(motion_relaxed < 1e-2 * motion_touching);
 }
+
+// Physics debts of the engine refactor (issue: the engine as a house, step 8).
+
+TEST_CASE("time is step x dt, not an accumulated sum (PHYSICS §6.1)") {
+  Simulation s = normal_pair(1.0, 0.0, 0.1);
+  const double dt = 0.1 * s.config().material.tc;
+  for (int k = 0; k < 5000; ++k) s.step();
+  CHECK(s.time() == 5000 * dt);
+  CHECK(s.box_length() == s.box().length(5000 * dt));
+}

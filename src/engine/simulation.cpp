@@ -35,12 +35,13 @@ void Simulation::refresh_forces() {
 }
 
 void Simulation::drift() {
-  const double t_new = t_ + integrator_.dt();
+  // PHYSICS §6.1: t^{n+1} = (n+1) Δt, never an accumulated sum of Δt.
+  const double t_new = static_cast<double>(step_ + 1) * integrator_.dt();
   const double L_new = dom_.box().length(t_new);
   const double moved = integrator_.kick_drift_wrap(p_, dom_, L_new, dom_.box().rate(t_new),
                                                    integrator_.omega_bound(omega2_max_, torque2_max_), step_ + 1);
   candidates_.add_drift(moved);
-  t_ += integrator_.dt();
+  t_ = t_new;
   dom_.set_length(L_new);
 }
 
