@@ -233,3 +233,15 @@ TEST_CASE("time is step x dt, not an accumulated sum (PHYSICS §6.1)") {
   CHECK(s.time() == 5000 * dt);
   CHECK(s.box_length() == s.box().length(5000 * dt));
 }
+
+TEST_CASE("refresh_forces books no damping dissipation: no time passes") {
+  Simulation s = normal_pair(1.0, 0.5, 0.1);
+  set_velocity(s, 0, {1e-3, 0, 0});
+  set_velocity(s, 1, {-1e-3, 0, 0});  // approaching: a damping force acts
+  s.refresh_forces();
+  s.refresh_forces();
+  CHECK(s.dissipation().damp == 0.0);
+  CHECK(s.sums().virial_damp != 0.0);  // the force is there, its work over no time is not
+  s.step();
+  CHECK(s.dissipation().damp > 0.0);
+}
