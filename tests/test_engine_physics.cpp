@@ -226,14 +226,6 @@ TEST_CASE("bonds started at equilibrium: every bond at x = 1, and no snap-in ene
 
 // Physics debts of the engine refactor (issue: the engine as a house, step 8).
 
-TEST_CASE("time is step x dt, not an accumulated sum (PHYSICS §6.1)") {
-  Simulation s = normal_pair(1.0, 0.0, 0.1);
-  const double dt = 0.1 * s.config().material.tc;
-  for (int k = 0; k < 5000; ++k) s.step();
-  CHECK(s.time() == 5000 * dt);
-  CHECK(s.box_length() == s.box().length(5000 * dt));
-}
-
 TEST_CASE("refresh_forces books no damping dissipation: no time passes") {
   Simulation s = normal_pair(1.0, 0.5, 0.1);
   set_velocity(s, 0, {1e-3, 0, 0});
@@ -244,4 +236,32 @@ TEST_CASE("refresh_forces books no damping dissipation: no time passes") {
   CHECK(s.sums().virial_damp != 0.0);  // the force is there, its work over no time is not
   s.step();
   CHECK(s.dissipation().damp > 0.0);
+}
+
+TEST_CASE("time is step x dt, not an accumulated sum (PHYSICS §6.1)") {
+  Simulation s = normal_pair(1.0, 0.0, 0.1);
+  const double dt = 0.1 * s.config().material.tc;
+  for (int k = 0; k < 5000; ++k) s.step();
+  CHECK(s.time() == 5000 * dt);
+  CHECK(s.box_length() == s.box().length(5000 * dt));
+}
+
+TEST_CASE("a contact created in a step starts that step with zero twist (PHYSICS §4.3)") {
+  SimulationConfig c = open_space(0.1, 0.0);
+  const double r1 = c.material.r1, dt = 0.1 * c.material.tc;
+  // 0-1 bonded; 2 approaches 0 along x while spinning about x (the contact normal).
+  Simulation s(c, {{0, 0, 0}, {2 * r1, 0, 0}, {-2.05 * r1, 0, 0}}, {{0, 1}});
+  set_velocity(s, 2, {0.01 * r1 / dt, 0, 0}, {1e-3 / dt, 0, 0});
+  s.refresh_forces();
+  int steps = 0;
+  while (s.contacts().size() < 2 && steps < 100) { s.step(); ++steps; }
+  REQUIRE(s.contacts().size() == 2);
+  const auto twist_of_new = [&] {
+    for (const auto& r : s.contact_records())
+      if (r.id_b == 2) return r.phi;
+    return -1.0;
+  };
+  CHECK(twist_of_new() == 0.0);  // all three displacements are zero at creation
+  s.step();
+  CHECK(std::fabs(twist_of_new()) == doctest::Approx(1e-3).epsilon(0.02));  // then it twists by Δω·n Δt per step
 }

@@ -32,9 +32,11 @@ ForcePassSums& ForcePassSums::operator+=(const ForcePassSums& o) {
 // The slot loop is one function on purpose: gathering the inputs, the kernel call and the
 // stores stay in one place the compiler can see whole (it is the hottest loop of the code).
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
-                                double damping_dt, SlotOutputs& out, ForcePassSums init) {
+                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init) {
   const std::size_t nc = c.size();
   out.resize(nc);
+  ContactLaw fresh = law;  // the kernel's Δt serves only the twist increment
+  fresh.dt = 0;
   const double inv_damp = law.damping > 0 ? 1.0 / law.damping : 0.0;
   return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) {
     ForcePassSums s;
@@ -48,7 +50,7 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
                       {p.qw[a], p.qx[a], p.qy[a], p.qz[a]},
                       {p.qw[b], p.qx[b], p.qy[b], p.qz[b]}};
       ContactState st{load(c.bax, c.bay, c.baz, k), load(c.bbx, c.bby, c.bbz, k), c.phi[k], load(c.npx, c.npy, c.npz, k)};
-      const ContactOutput o = evaluate_contact(law, in, st);
+      const ContactOutput o = evaluate_contact(static_cast<std::size_t>(k) < first_new ? law : fresh, in, st);
       out.d[k] = o.d;
       out.x[k] = o.x;
       if (o.broken) {

@@ -23,10 +23,11 @@ struct ForcePassSums {
 
 // Evaluates every slot; the contacts' spring state (φ, n_prev, corrected pointers) advances
 // in place. Broken contacts get zero outputs and out.broken = 1 (the caller removes them).
-// `damping_dt` is the step over which the damping dissipation F_D²/c Δt is booked. The
-// pass's sums are added, block by block, to `init`.
+// `damping_dt` is the step over which the damping dissipation F_D²/c Δt is booked. Slots from
+// `first_new` on were created in this step: their twist does not advance (PHYSICS §4.3: all
+// three displacements are zero at creation). The pass's sums are added, block by block, to `init`.
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
-                                double damping_dt, SlotOutputs& out, ForcePassSums init);
+                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init);
 
 // For particle k the entries [start[k], start[k+1]) are 2 slot + side (0: end a, 1: end b),
 // in slot order: a fixed summation order per particle.

@@ -52,6 +52,7 @@ void Simulation::update_neighbours() {
 }
 
 void Simulation::form_new_contacts() {
+  first_new_slot_ = c_.size();  // new contacts are appended: slots from here were made this step
   const auto touching = candidates_.take_touching(p_, dom_, law_.normal);
   if (touching.empty()) return;
   form_contacts(touching, p_, c_, dom_, law_.normal, lost_);
@@ -68,7 +69,7 @@ void Simulation::evaluate_forces(bool advance_state) {
   init.twist = lost_.twist;
   init.damp = lost_.damp;
   // Damping dissipates F_D²/c over the step the state advances by (none for a refresh).
-  const ForcePassSums s = evaluate_contacts(law, p_, c_, dom_, dom_.box().rate(t_), law.dt, out_, init);
+  const ForcePassSums s = evaluate_contacts(law, p_, c_, dom_, dom_.box().rate(t_), law.dt, first_new_slot_, out_, init);
   sums_ = {s.virial_jkr, s.virial_damp, s.force_jkr, s.n_positive, s.force_positive};
   lost_.roll = s.roll;
   lost_.slide = s.slide;

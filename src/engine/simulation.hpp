@@ -116,6 +116,7 @@ class Simulation {
   double t_ = 0;
   std::int64_t step_ = 0;
   std::int64_t broken_ = 0;  // contacts that broke in the last force pass
+  std::size_t first_new_slot_ = 0;  // slots ≥ this were created in this step (zero twist increment)
   StepSums sums_;
   Dissipation lost_;
   double kinetic_ = 0, kinetic_peculiar_ = 0, flow_virial_ = 0;
