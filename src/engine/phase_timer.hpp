@@ -27,6 +27,11 @@ class PhaseTimers {
     std::chrono::steady_clock::time_point start_;
   };
   Scope time(Phase p) { return Scope(*this, p); }
+  template <class Work>
+  void run(Phase p, Work&& work) {
+    const Scope scope(*this, p);
+    work();
+  }
   double seconds(Phase p) const { return seconds_[static_cast<int>(p)]; }
   double total() const {
     double s = 0;

@@ -13,13 +13,13 @@ double Simulation::filling_factor() const {
 
 // PHYSICS §5, one phase per line, each timed.
 void Simulation::step() {
-  { auto t = timers_.time(Phase::Drift); drift(); }                     // steps 1-3
-  { auto t = timers_.time(Phase::Neighbours); update_neighbours(); }    // skin check, rebuild, re-sort
-  { auto t = timers_.time(Phase::Contacts); form_new_contacts(); }      // step 4: new contacts
-  { auto t = timers_.time(Phase::Forces); evaluate_forces(true); }      // steps 5-6, per slot
-  { auto t = timers_.time(Phase::Removal); remove_broken(); }          // step 4: broken contacts
-  { auto t = timers_.time(Phase::Gather); gather_forces(); }            // steps 5-6, per particle
-  { auto t = timers_.time(Phase::Kick); second_kick(); }                // step 7
+  timers_.run(Phase::Drift, [&] { drift(); });                   // steps 1-3
+  timers_.run(Phase::Neighbours, [&] { update_neighbours(); });  // skin check, rebuild, re-sort
+  timers_.run(Phase::Contacts, [&] { form_new_contacts(); });    // step 4: new contacts
+  timers_.run(Phase::Forces, [&] { evaluate_forces(true); });    // steps 5-6, per slot
+  timers_.run(Phase::Removal, [&] { remove_broken(); });         // step 4: broken contacts
+  timers_.run(Phase::Gather, [&] { gather_forces(); });          // steps 5-6, per particle
+  timers_.run(Phase::Kick, [&] { second_kick(); });              // step 7
   ++step_;
 }
 
