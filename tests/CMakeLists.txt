@@ -27,3 +27,11 @@ dustdem_test(test_analysis test_analysis.cpp)
 add_test(NAME test_figures
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
                  ${CMAKE_BINARY_DIR}/test_scratch/figures)
+
+# Run-directory lock, status and strict options: real dustdem processes (issues 14, 15).
+dustdem_test(test_run_dir_lock test_run_dir_lock.cpp)
+add_dependencies(test_run_dir_lock dustdem)
+dustdem_test(test_run_status test_run_status.cpp)
+add_dependencies(test_run_status dustdem)
+dustdem_test(test_strict_options test_strict_options.cpp)
+add_dependencies(test_strict_options dustdem)

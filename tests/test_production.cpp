@@ -42,7 +42,7 @@ RunConfig small_run(const std::string& agg, const std::string& run_dir) {
   c.cv = 1e-4;
   c.kn = 0.1;
   c.average_window_tc = 20;  // 200 steps per row
-  c.phi_stop = 0.9;
+  c.phi_stop = 0.7;  // below kPhiMax; the runs stop at max_steps long before
   c.progress_seconds = 1e9;
   c.checkpoint_minutes = 1e9;
   c.snapshot_phi = {0.02};
@@ -211,4 +211,28 @@ TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them
   CHECK(slurp(dir + "/run/analysis/series.csv") == before);
   CHECK(fs::exists(dir + "/run/analysis/fcum_all_phi_0.020.csv"));
   CHECK_FALSE(fs::exists(dir + "/run/analysis.partial"));
+}
+
+TEST_CASE("a fatal error out of the step loop and a checkpoint fallback reach run.log") {
+  const auto dir = test_dir("fatal_in_run_log");
+  const std::string agg = make_aggregate(dir, 256, 7);
+  RunConfig c = small_run(agg, dir + "/run");
+  c.max_steps = 200;
+  start_run(c, false);
+  ResumeOptions more;
+  more.max_steps = 400;
+  resume_run(dir + "/run", more);  // checkpoints at 200 and 400
+  // A particle thrown at 1e6 m/s: the first step blows up. Written as a valid checkpoint.
+  CheckpointData d = read_checkpoint(dir + "/run/checkpoints/ckpt_400.h5");
+  d.engine.particles.vx[0] = 1e6;
+  fs::remove(dir + "/run/checkpoints/ckpt_400.h5");
+  write_checkpoint(dir + "/run/checkpoints/ckpt_400.h5", d);
+  // And a corrupt newer one, so that resume falls back (with a warning) to it.
+  std::ofstream(dir + "/run/checkpoints/ckpt_500.h5") << "not a checkpoint";
+  more.max_steps = 600;
+  CHECK_THROWS_WITH_AS(resume_run(dir + "/run", more), doctest::Contains("blow-up at step 401"), std::runtime_error);
+  const std::string log = slurp(dir + "/run/run.log");
+  CHECK(log.find("skipping unusable checkpoint") != std::string::npos);
+  CHECK(log.find("ckpt_500.h5.corrupt") != std::string::npos);
+  CHECK(log.find("[error] blow-up at step 401") != std::string::npos);
 }

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   dustdem::app::add_compress_command(app);
   dustdem::app::add_resume_command(app);
   dustdem::app::add_analyze_command(app);
+  dustdem::app::add_status_command(app);
 
   try {
     app.parse(argc, argv);

@@ -14,6 +14,7 @@
 #include "analysis/force_statistics.hpp"
 #include "analysis/kinetic_pressure.hpp"
 #include "io/atomic_write.hpp"
+#include "io/run_lock.hpp"
 #include "io/snapshot_file.hpp"
 #include "run/run_config.hpp"
 
@@ -172,6 +173,9 @@ AnalysisReport analyze_run(const std::string& run_dir) {
   cfg_text << cfg_in.rdbuf();
   const RunConfig cfg = RunConfig::from_json(cfg_text.str(), (dir / "config.json").string());
   const Material m = Material::from(cfg.material);
+  // Concurrent analyses of one run take turns (this one waits), so that each swap below
+  // finds the folders as it left them and the last one leaves a whole analysis/.
+  const RunLock lock = RunLock::for_analysis(run_dir);
   // Everything goes into analysis.partial/ and is swapped in at the end: a bad input met half
   // way (a corrupt snapshot) leaves the previous analysis/ as it was, never a mix of the two.
   const fs::path out = dir / "analysis", staging = dir / "analysis.partial", old = dir / "analysis.old";

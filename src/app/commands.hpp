@@ -13,5 +13,6 @@ void add_bench_command(CLI::App& app);
 void add_compress_command(CLI::App& app);
 void add_resume_command(CLI::App& app);
 void add_analyze_command(CLI::App& app);
+void add_status_command(CLI::App& app);
 
 }  // namespace dustdem::app

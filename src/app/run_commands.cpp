@@ -1,4 +1,5 @@
-// dustdem compress / resume: production runs (PHYSICS §6-§8).
+// dustdem compress / resume: production runs (PHYSICS §6-§8). The options are only parsed
+// here; RunConfig::validate checks them all, in one place.
 #include <algorithm>
 #include <memory>
 #include <stdexcept>
@@ -19,6 +20,7 @@ namespace {
 struct CompressOptions {
   RunConfig run;
   MaterialOptions material;
+  std::string snapshot_phi;  // as given; parse_phi_list
   bool force = false;
 };
 
@@ -26,8 +28,8 @@ void add_run_options(CLI::App& cmd, RunConfig& r) {
   cmd.add_option("--phi-stop", r.phi_stop, "stop when the filling factor reaches this value");
   cmd.add_option("--threads", r.threads, "OpenMP threads (0: OpenMP default)")->check(CLI::NonNegativeNumber);
   cmd.add_option("--max-steps", r.max_steps, "stop (resumably) after this many steps in all (0: no limit)")->check(CLI::NonNegativeNumber);
-  cmd.add_option("--checkpoint-minutes", r.checkpoint_minutes, "wall time between checkpoints")->check(CLI::PositiveNumber);
-  cmd.add_option("--progress-seconds", r.progress_seconds, "wall time between progress lines")->check(CLI::PositiveNumber);
+  cmd.add_option("--checkpoint-minutes", r.checkpoint_minutes, "wall time between checkpoints");
+  cmd.add_option("--progress-seconds", r.progress_seconds, "wall time between progress lines");
 }
 
 }  // namespace
@@ -45,20 +47,22 @@ void add_compress_command(CLI::App& app) {
   cmd->add_option("--initial-bonds", o->run.initial_bonds,
                   "touching: bonds start at d = 2 r1 as built (PHYSICS 6.5); equilibrium: at d = 2 r1 - delta0")
       ->check(CLI::IsMember({"touching", "equilibrium"}));
-  cmd->add_option("--average-window", o->run.average_window_tc, "averaging block in units of t_c")->check(CLI::PositiveNumber);
-  cmd->add_option("--sample-every", o->run.sample_every, "steps between samples of the block averages (1-10)")->check(CLI::Range(1, 10));
-  cmd->add_option("--snapshot-phi", o->run.snapshot_phi, "filling factors at which snapshots are written")->delimiter(',');
+  cmd->add_option("--average-window", o->run.average_window_tc, "averaging block in units of t_c");
+  cmd->add_option("--sample-every", o->run.sample_every, "steps between samples of the block averages (1-10)");
+  cmd->add_option("--snapshot-phi", o->snapshot_phi,
+                  "filling factors at which snapshots are written, comma-separated (sorted; \"\": none)");
   add_run_options(*cmd, o->run);
   cmd->add_flag("--force", o->force, "overwrite a run directory that already holds results");
   cmd->callback([o, cmd] {
     RunConfig cfg = o->run;
     cfg.program_version = kVersion;
+    if (cmd->count("--snapshot-phi") > 0) cfg.snapshot_phi = parse_phi_list(o->snapshot_phi);
+    cfg.validate();  // before the aggregate is read: a bad option is named first
     bool material_given = false;
     for (const char* opt : {"--material", "--gamma", "--young", "--poisson", "--density", "--radius", "--xi-crit", "--twist-convention", "--exact-tc"})
       material_given = material_given || cmd->count(opt) > 0;
     cfg.material = material_given ? o->material.resolve().in : read_aggregate_file(cfg.aggregate).material;
     Material::from(cfg.material);  // validate
-    std::sort(cfg.snapshot_phi.begin(), cfg.snapshot_phi.end());
     start_run(cfg, o->force);
   });
 }
@@ -68,7 +72,7 @@ void add_resume_command(CLI::App& app) {
   auto opts = std::make_shared<ResumeOptions>();
   auto* cmd = app.add_subcommand("resume", "continue a run from its newest valid checkpoint");
   cmd->add_option("run_dir", *run_dir, "run directory")->required();
-  cmd->add_option("--phi-stop", opts->phi_stop, "new stopping filling factor");
+  cmd->add_option("--phi-stop", opts->phi_stop, "new stopping filling factor (checked as compress checks it)");
   cmd->add_option("--max-steps", opts->max_steps, "new step limit (0: none)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::NonNegativeNumber);
   // Accepted only to refuse them clearly: a resumed run keeps its physics.

@@ -20,9 +20,11 @@
 #include "io/aggregate_file.hpp"
 #include "io/atomic_write.hpp"
 #include "io/checkpoint_file.hpp"
+#include "io/run_lock.hpp"
 #include "io/snapshot_file.hpp"
 #include "io/timeseries_csv.hpp"
 #include "run/block_averager.hpp"
+#include "util/shell_quote.hpp"
 
 namespace dustdem {
 
@@ -53,11 +55,26 @@ class StopSignals {
   void (*old_term_)(int) = SIG_DFL;
 };
 
-// Mirrors every log line into RUN_DIR/run.log for the lifetime of a run.
+// Mirrors every log line into RUN_DIR/run.log for the lifetime of a run, each line flushed at
+// once (dustdem status reads the log of a running run).
 class RunLog {
  public:
-  explicit RunLog(const std::string& path) : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, false)) {
+  explicit RunLog(const std::string& path)
+      : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, false)), file_only_("", sink_) {
     spdlog::default_logger()->sinks().push_back(sink_);
+    spdlog::default_logger()->flush_on(spdlog::level::info);
+    file_only_.flush_on(spdlog::level::info);
+  }
+  // Runs f; an exception out of it (a blow-up in the step loop, a corrupt file) is written to
+  // run.log as well before it goes on: main prints it on the console after this log is gone.
+  template <class F>
+  RunOutcome record_failure(F&& f) {
+    try {
+      return f();
+    } catch (const std::exception& e) {
+      file_only_.error("{}", e.what());
+      throw;
+    }
   }
   ~RunLog() {
     auto& sinks = spdlog::default_logger()->sinks();
@@ -68,6 +85,7 @@ class RunLog {
 
  private:
   std::shared_ptr<spdlog::sinks::basic_file_sink_mt> sink_;
+  spdlog::logger file_only_;
 };
 
 std::vector<fs::path> checkpoints_newest_first(const std::string& run_dir) {
@@ -137,10 +155,10 @@ class Run {
     summary(t0, first_step);
     if (out.interrupted)
       spdlog::info("stopped by signal {} at step {} (phi = {:.5f}); continue with: dustdem resume {}", g_stop_signal.load(),
-                   sim_.step_count(), out.phi, cfg_.run_dir);
+                   sim_.step_count(), out.phi, shell_quote(cfg_.run_dir));
     else if (out.step_limit)
       spdlog::info("stopped at the step limit {} (phi = {:.5f}); continue with: dustdem resume {} --max-steps N", cfg_.max_steps,
-                   out.phi, cfg_.run_dir);
+                   out.phi, shell_quote(cfg_.run_dir));
     else
       spdlog::info("reached phi_stop = {} at step {} (phi = {:.5f})", cfg_.phi_stop, sim_.step_count(), out.phi);
     return out;
@@ -210,7 +228,10 @@ bool holds_results(const fs::path& dir) {
 }  // namespace
 
 RunOutcome start_run(const RunConfig& config, bool force) {
+  config.validate();
   const fs::path dir(config.run_dir);
+  fs::create_directories(dir);
+  const RunLock lock = RunLock::for_run(config.run_dir);  // before anything in the directory is looked at or removed
   if (holds_results(dir) && !force)
     throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
   const AggregateFile agg = read_aggregate_file(config.aggregate);
@@ -220,12 +241,9 @@ RunOutcome start_run(const RunConfig& config, bool force) {
   if (std::fabs(cfg.material.radius - agg.aggregate.radius) > 1e-12 * agg.aggregate.radius)
     throw std::invalid_argument(fmt::format("material radius {} m does not match the radius {} m of {}", cfg.material.radius,
                                             agg.aggregate.radius, config.aggregate));
-  if (!(cfg.cv > 0)) throw std::invalid_argument(fmt::format("--cv must be positive, got {}", cfg.cv));
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
   Simulation sim(cfg.simulation(), agg.aggregate.positions, agg.aggregate.bonds);  // validates before any step
-  if (!(cfg.phi_stop > sim.filling_factor()))
-    throw std::invalid_argument(fmt::format("--phi-stop {} is not above the starting filling factor {:.6g}", cfg.phi_stop,
-                                            sim.filling_factor()));
+  cfg.apply_start(sim.filling_factor());
   if (force) {
     for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis", "analysis.partial", "analysis.old"}) fs::remove_all(dir / old);
   }
@@ -235,19 +253,23 @@ RunOutcome start_run(const RunConfig& config, bool force) {
     std::ofstream(tmp) << cfg.to_json();
   });
   RunLog log((dir / "run.log").string());
-  spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
-               cfg.run_dir);
-  const Material& m = sim.config().material;
-  spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
-               cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
-  Run run(cfg, std::move(sim), TimeSeriesCsv::create((dir / "timeseries.csv").string(), time_series_columns()),
-          TimeSeriesCsv::create((dir / "kinetic_pressure.csv").string(), kinetic_pressure_columns()), 0, nullptr);
-  return run.loop();
+  return log.record_failure([&] {
+    spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
+                 cfg.run_dir);
+    const Material& m = sim.config().material;
+    spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
+                 cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
+    Run run(cfg, std::move(sim), TimeSeriesCsv::create((dir / "timeseries.csv").string(), time_series_columns()),
+            TimeSeriesCsv::create((dir / "kinetic_pressure.csv").string(), kinetic_pressure_columns()), 0, nullptr);
+    return run.loop();
+  });
 }
 
-RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
+namespace {
+
+// resume_run under the run-directory lock, with run.log open.
+RunOutcome resume_locked(const std::string& run_dir, const ResumeOptions& options) {
   const auto candidates = checkpoints_newest_first(run_dir);
-  if (candidates.empty()) throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
   std::optional<CheckpointData> data;
   std::string used;
   for (const auto& path : candidates) {
@@ -268,11 +290,11 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   if (!data) throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} are corrupt)", run_dir, candidates.size()));
   RunConfig cfg = RunConfig::from_json(data->config_json, used);
   cfg.run_dir = run_dir;
-  if (options.phi_stop > 0) cfg.phi_stop = options.phi_stop;
+  if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
   if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
   if (options.threads >= 0) cfg.threads = options.threads;
+  cfg.validate();
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
-  RunLog log((fs::path(run_dir) / "run.log").string());
   Simulation sim(cfg.simulation(), std::move(data->engine));
   spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}", run_dir, used, sim.step_count(), sim.filling_factor(),
                cfg.phi_stop);
@@ -280,6 +302,18 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   auto kinetic_csv = TimeSeriesCsv::reopen((fs::path(run_dir) / "kinetic_pressure.csv").string(), data->kinetic_bytes);
   Run run(cfg, std::move(sim), std::move(csv), std::move(kinetic_csv), data->next_snapshot, &data->block);
   return run.loop();
+}
+
+}  // namespace
+
+RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
+  if (checkpoints_newest_first(run_dir).empty()) {
+    refuse_if_in_use(run_dir);  // a run that has not checkpointed yet is in use, not "without checkpoints"
+    throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
+  }
+  const RunLock lock = RunLock::for_run(run_dir);
+  RunLog log((fs::path(run_dir) / "run.log").string());  // before the checkpoints are read: a fallback is logged there too
+  return log.record_failure([&] { return resume_locked(run_dir, options); });
 }
 
 }  // namespace dustdem

@@ -3,6 +3,7 @@
 // timeseries.csv, snapshots at φ milestones, periodic checkpoints), progress reports and
 // clean stops on SIGINT/SIGTERM. Start with start(); continue with resume().
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "run/run_config.hpp"
@@ -17,10 +18,11 @@ struct RunOutcome {
   std::int64_t steps = 0;
 };
 
-// New run: refuses a RUN_DIR that holds results unless force. Validates before any step.
+// New run: refuses a RUN_DIR that holds results unless force, and one that another dustdem
+// process works in (RunDirInUse, io/run_lock.hpp). Validates before any step.
 RunOutcome start_run(const RunConfig& config, bool force);
 struct ResumeOptions {
-  double phi_stop = 0;          // > 0: new φ_stop
+  std::optional<double> phi_stop;  // given: new φ_stop (validated like compress's)
   std::int64_t max_steps = -1;  // ≥ 0: new step limit (0: none)
   int threads = -1;             // ≥ 0: new thread count
 };

@@ -93,8 +93,8 @@ class Parser {
       if (s_[i_] == '\\') {
         ++i_;
         const char e = s_[i_];
-        if (e == 'u') { out += '?'; i_ += 4; }
-        else out += e == 'n' ? '\n' : e == 't' ? '\t' : e;
+        if (e == 'u') { utf8(out, hex4()); continue; }
+        out += e == 'n' ? '\n' : e == 't' ? '\t' : e == 'r' ? '\r' : e == 'b' ? '\b' : e == 'f' ? '\f' : e;
         ++i_;
       } else {
         out += s_[i_++];
@@ -102,6 +102,31 @@ class Parser {
     }
     ++i_;
     return out;
+  }
+  // The four hex digits after "\\u" (i_ on the 'u'); leaves i_ after them.
+  unsigned hex4() {
+    if (i_ + 5 > s_.size()) throw std::runtime_error("json: truncated \\u escape");
+    unsigned v = 0;
+    for (std::size_t k = i_ + 1; k < i_ + 5; ++k) {
+      const char c = s_[k];
+      if (!std::isxdigit(static_cast<unsigned char>(c))) throw std::runtime_error("json: bad \\u escape");
+      v = 16 * v + static_cast<unsigned>(std::isdigit(static_cast<unsigned char>(c)) ? c - '0' : std::tolower(c) - 'a' + 10);
+    }
+    i_ += 5;
+    return v;
+  }
+  // A code point of the Basic Multilingual Plane as UTF-8 (surrogate pairs are not joined).
+  static void utf8(std::string& out, unsigned cp) {
+    if (cp < 0x80) {
+      out += static_cast<char>(cp);
+    } else if (cp < 0x800) {
+      out += static_cast<char>(0xc0 | (cp >> 6));
+      out += static_cast<char>(0x80 | (cp & 0x3f));
+    } else {
+      out += static_cast<char>(0xe0 | (cp >> 12));
+      out += static_cast<char>(0x80 | ((cp >> 6) & 0x3f));
+      out += static_cast<char>(0x80 | (cp & 0x3f));
+    }
   }
   std::string s_;
   std::size_t i_ = 0;

@@ -1,0 +1,87 @@
+// dustdem status (issue 15, item 3) on a running, a stopped (SIGTERM) and a finished run:
+// running or not and by whom, φ and φ_stop, the step, speed, time left, the newest checkpoint,
+// the tail of run.log, and the command that continues a stopped run.
+#include <doctest/doctest.h>
+
+#include <filesystem>
+#include <string>
+
+#include "test_process.hpp"
+#include "util/json_reader.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+mini_json::Value status_json(const std::string& run_dir) {
+  const auto r = run_dustdem("--log-level warn status " + sh_quoted(run_dir) + " --json");
+  REQUIRE(r.rc == 0);
+  return mini_json::Parser(r.output).parse();
+}
+
+}  // namespace
+
+TEST_CASE("status: running (with pid and host), stopped (with the quoted resume command), finished") {
+  const auto dir = test_dir("status");
+  REQUIRE(run_dustdem("aggregate --n 256 --seed 2 -o " + dir + "/a.h5").rc == 0);
+  const std::string run_dir = dir + "/my run";  // a space: the resume command must quote it
+
+  Background run("compress " + dir + "/a.h5 -o " + sh_quoted(run_dir) + " --cv 1e-6 --phi-stop 0.7 --progress-seconds 0.2 --threads 1",
+                 dir + "/run.out");
+  const auto progress_lines = [&] {
+    const std::string log = slurp(run_dir + "/run.log");
+    int n = 0;
+    for (std::size_t at = log.find("steps/s"); at != std::string::npos; at = log.find("steps/s", at + 1)) ++n;
+    return n;
+  };
+  REQUIRE(wait_until([&] { return progress_lines() >= 3; }));
+  // No checkpoint yet (the first comes after 30 minutes): a resume is still refused as in use.
+  const auto resume = run_dustdem("resume " + sh_quoted(run_dir));
+  CHECK(resume.rc != 0);
+  CHECK(resume.output.find("is in use by dustdem pid " + std::to_string(run.pid())) != std::string::npos);
+  {
+    const auto s = status_json(run_dir);
+    CHECK(s["state"].string == "running");
+    CHECK(s["running"].boolean);
+    CHECK(s["pid"].num() == run.pid());
+    CHECK_FALSE(s["host"].string.empty());
+    CHECK(s["phi"].num() > 0.012);
+    CHECK(s["phi_stop"].num() == 0.7);
+    CHECK(s["step"].num() > 0);
+    CHECK(s["steps_per_second"].num() > 0);
+    CHECK(s["seconds_left"].num() > 0);
+    CHECK(s["checkpoint"].kind == mini_json::Value::Kind::Null);
+    CHECK(s["log_tail"].size() == 5);
+    CHECK(s["resume_command"].kind == mini_json::Value::Kind::Null);
+    const auto text = run_dustdem("status " + sh_quoted(run_dir));
+    CHECK(text.rc == 0);
+    CHECK(text.output.find(run_dir + ": running (dustdem pid " + std::to_string(run.pid())) != std::string::npos);
+    CHECK(text.output.find("steps/s") != std::string::npos);
+  }
+
+  REQUIRE(run.stop() == 0);
+  {
+    const auto s = status_json(run_dir);
+    CHECK(s["state"].string == "stopped");
+    CHECK_FALSE(s["running"].boolean);
+    CHECK(s["resume_command"].string == "dustdem resume '" + run_dir + "'");
+    CHECK(s["checkpoint"].string.find("/checkpoints/ckpt_") != std::string::npos);
+    CHECK(s["checkpoint_step"].num() == s["step"].num());
+    CHECK(s["checkpoint_age_seconds"].num() >= 0);
+    CHECK(s["log_tail"][4].string.find("stopped by signal 15") != std::string::npos);
+    const auto text = run_dustdem("status " + sh_quoted(run_dir));
+    CHECK(text.output.find("continue with: dustdem resume '" + run_dir + "'") != std::string::npos);
+  }
+
+  const std::string done = dir + "/done";
+  REQUIRE(run_dustdem("compress " + dir + "/a.h5 -o " + done + " --cv 1e-4 --kn 0.1 --phi-stop 0.013 --snapshot-phi ''").rc == 0);
+  {
+    const auto s = status_json(done);
+    CHECK(s["state"].string == "finished");
+    CHECK(s["phi"].num() >= 0.013);
+    CHECK(s["resume_command"].kind == mini_json::Value::Kind::Null);
+  }
+  const auto none = run_dustdem("status " + dir + "/nowhere");
+  CHECK(none.rc != 0);
+  CHECK(none.output.find("nowhere") != std::string::npos);
+}
