@@ -165,8 +165,10 @@ TEST_CASE("compress and resume: bad options give one clear line and a non-zero e
 TEST_CASE("export: a snapshot as a LAMMPS dump for OVITO") {
   const auto dir = test_dir("cli_dump");
   REQUIRE(run("aggregate --n 256 --seed 3 -o " + dir + "/a.h5").rc == 0);
-  REQUIRE(run("compress " + dir + "/a.h5 -o " + dir + "/r --cv 1e-4 --kn 0.1 --phi-stop 0.011 --snapshot-phi 0.01").rc == 0);
-  const auto r = run("export " + dir + "/r/snapshots/phi_0.010.h5 --lammps " + dir + "/s.dump");
+  // This aggregate starts at φ0 = 0.0109: the snapshot must lie above it (a 0.01 one used to be
+  // written at the first step, labelled with a φ the run never had).
+  REQUIRE(run("compress " + dir + "/a.h5 -o " + dir + "/r --cv 1e-4 --kn 0.1 --phi-stop 0.0112 --snapshot-phi 0.011").rc == 0);
+  const auto r = run("export " + dir + "/r/snapshots/phi_0.011.h5 --lammps " + dir + "/s.dump");
   CHECK(r.rc == 0);
   std::ifstream in(dir + "/s.dump");
   std::string line, all;

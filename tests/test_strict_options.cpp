@@ -61,13 +61,15 @@ TEST_CASE("compress: each bad option value is refused naming the option and the 
   };
   for (const Bad& bad : table) {
     CAPTURE(bad.args);
-    const auto r = run_dustdem("compress " + dir + "/a.h5 -o " + dir + "/r " + bad.args);
+    // (--max-steps: a value that slipped through would not run for long.)
+    const auto r = run_dustdem("compress " + dir + "/a.h5 -o " + dir + "/r --max-steps 20 " + bad.args);
     CHECK(r.rc != 0);
     CHECK(r.output.find(bad.option) != std::string::npos);
     CHECK(r.output.find(bad.value) != std::string::npos);
     CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
     CHECK(r.output.size() < 300);  // no 300-digit numbers
     CHECK_FALSE(fs::exists(dir + "/r/config.json"));
+    fs::remove_all(dir + "/r");
   }
   // The empty list is no snapshots; the others are sorted and repeats dropped.
   REQUIRE(run_dustdem("compress " + dir + "/a.h5 -o " + dir + "/none --max-steps 10 --snapshot-phi ''").rc == 0);

@@ -63,6 +63,7 @@ class RunLog {
       : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, false)), file_only_("", sink_) {
     spdlog::default_logger()->sinks().push_back(sink_);
     spdlog::default_logger()->flush_on(spdlog::level::info);
+    file_only_.set_level(spdlog::default_logger()->level());  // --log-level off: nothing, here too
     file_only_.flush_on(spdlog::level::info);
   }
   // Runs f; an exception out of it (a blow-up in the step loop, a corrupt file) is written to
