@@ -31,7 +31,7 @@ TEST_CASE("status: running (with pid and host), stopped (with the quoted resume 
   const auto progress_lines = [&] {
     const std::string log = slurp(run_dir + "/run.log");
     int n = 0;
-    for (std::size_t at = log.find("steps/s"); at != std::string::npos; at = log.find("steps/s", at + 1)) ++n;
+    for (std::size_t at = log.find("] step "); at != std::string::npos; at = log.find("] step ", at + 1)) ++n;
     return n;
   };
   REQUIRE(wait_until([&] { return progress_lines() >= 3; }));

@@ -64,8 +64,10 @@ bool parse_progress(const std::string& line, Progress& p) {
   const std::size_t bar = line.find(" | ", at == std::string::npos ? 0 : at);
   if (at == std::string::npos || bar == std::string::npos) return false;
   long long step = 0;
-  return std::sscanf(line.c_str() + at, "] step %lld phi %lf", &step, &p.phi) == 2 &&
-         std::sscanf(line.c_str() + bar, " | %lf steps/s", &p.steps_per_s) == 1 && (p.step = step, true);
+  if (std::sscanf(line.c_str() + at, "] step %lld phi %lf", &step, &p.phi) != 2) return false;
+  if (std::sscanf(line.c_str() + bar, " | %lf steps/s", &p.steps_per_s) != 1) return false;
+  p.step = step;
+  return true;
 }
 
 // The newest progress line written since the last start (compress or resume) in run.log:
