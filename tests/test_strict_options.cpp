@@ -68,8 +68,7 @@ TEST_CASE("compress: each bad option value is refused naming the option and the 
     CHECK(r.output.find(bad.value) != std::string::npos);
     CHECK(std::count(r.output.begin(), r.output.end(), '\n') == 1);
     CHECK(r.output.size() < 300);  // no 300-digit numbers
-    CHECK_FALSE(fs::exists(dir + "/r/config.json"));
-    fs::remove_all(dir + "/r");
+    CHECK_FALSE(fs::exists(dir + "/r"));
   }
   // The empty list is no snapshots; the others are sorted and repeats dropped.
   REQUIRE(run_dustdem("compress " + dir + "/a.h5 -o " + dir + "/none --max-steps 10 --snapshot-phi ''").rc == 0);

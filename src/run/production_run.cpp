@@ -231,10 +231,6 @@ bool holds_results(const fs::path& dir) {
 RunOutcome start_run(const RunConfig& config, bool force) {
   config.validate();
   const fs::path dir(config.run_dir);
-  fs::create_directories(dir);
-  const RunLock lock = RunLock::for_run(config.run_dir);  // before anything in the directory is looked at or removed
-  if (holds_results(dir) && !force)
-    throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
   const AggregateFile agg = read_aggregate_file(config.aggregate);
   RunConfig cfg = config;
   cfg.n = static_cast<std::int64_t>(agg.aggregate.positions.size());
@@ -245,6 +241,11 @@ RunOutcome start_run(const RunConfig& config, bool force) {
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
   Simulation sim(cfg.simulation(), agg.aggregate.positions, agg.aggregate.bonds);  // validates before any step
   cfg.apply_start(sim.filling_factor());
+  // Everything above only read the aggregate: a refused run creates nothing.
+  fs::create_directories(dir);
+  const RunLock lock = RunLock::for_run(config.run_dir);  // before anything in the directory is looked at or removed
+  if (holds_results(dir) && !force)
+    throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
   if (force) {
     for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "analysis", "analysis.partial", "analysis.old"}) fs::remove_all(dir / old);
   }
