@@ -1,34 +1,15 @@
 // The dustdem executable: subcommands, bad input gives one clear line and a non-zero exit.
 #include <doctest/doctest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <string>
 
-#include "test_paths.hpp"
+#include "test_process.hpp"
 
 namespace {
 
-struct Result {
-  int rc;
-  std::string output;
-};
-
-Result run_shell(const std::string& cmd_line) {
-  const std::string cmd = cmd_line + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  const int status = pclose(pipe.release());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-Result run(const std::string& args) { return run_shell(dustdem_binary() + " " + args); }
+ProcessResult run(const std::string& args) { return run_dustdem(args); }
 
 }  // namespace
 
