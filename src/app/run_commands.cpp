@@ -1,6 +1,5 @@
 // dustdem compress / resume: production runs (PHYSICS §6-§8). The options are only parsed
 // here; RunConfig::validate checks them all, in one place.
-#include <algorithm>
 #include <memory>
 #include <stdexcept>
 
