@@ -43,3 +43,11 @@ add_test(NAME test_paraview
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paraview.sh $<TARGET_FILE:dustdem> ${CMAKE_CURRENT_SOURCE_DIR}/paraview_check.py
                  ${CMAKE_BINARY_DIR}/test_scratch/paraview)
 set_tests_properties(test_paraview PROPERTIES SKIP_RETURN_CODE 77)
+
+# Run-directory lock, status and strict options: real dustdem processes (issues 14, 15).
+dustdem_test(test_run_dir_lock test_run_dir_lock.cpp)
+add_dependencies(test_run_dir_lock dustdem)
+dustdem_test(test_run_status test_run_status.cpp)
+add_dependencies(test_run_status dustdem)
+dustdem_test(test_strict_options test_strict_options.cpp)
+add_dependencies(test_strict_options dustdem)

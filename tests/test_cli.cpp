@@ -1,34 +1,15 @@
 // The dustdem executable: subcommands, bad input gives one clear line and a non-zero exit.
 #include <doctest/doctest.h>
-#include <sys/wait.h>
 
-#include <array>
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <memory>
 #include <string>
 
-#include "test_paths.hpp"
+#include "test_process.hpp"
 
 namespace {
 
-struct Result {
-  int rc;
-  std::string output;
-};
-
-Result run_shell(const std::string& cmd_line) {
-  const std::string cmd = cmd_line + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  const int status = pclose(pipe.release());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-Result run(const std::string& args) { return run_shell(dustdem_binary() + " " + args); }
+ProcessResult run(const std::string& args) { return run_dustdem(args); }
 
 }  // namespace
 
@@ -165,8 +146,10 @@ TEST_CASE("compress and resume: bad options give one clear line and a non-zero e
 TEST_CASE("export: a snapshot as a LAMMPS dump for OVITO") {
   const auto dir = test_dir("cli_dump");
   REQUIRE(run("aggregate --n 256 --seed 3 -o " + dir + "/a.h5").rc == 0);
-  REQUIRE(run("compress " + dir + "/a.h5 -o " + dir + "/r --cv 1e-4 --kn 0.1 --phi-stop 0.011 --snapshot-phi 0.01").rc == 0);
-  const auto r = run("export " + dir + "/r/snapshots/phi_0.010.h5 --lammps " + dir + "/s.dump");
+  // This aggregate starts at φ0 = 0.0109: the snapshot must lie above it (a 0.01 one used to be
+  // written at the first step, labelled with a φ the run never had).
+  REQUIRE(run("compress " + dir + "/a.h5 -o " + dir + "/r --cv 1e-4 --kn 0.1 --phi-stop 0.0112 --snapshot-phi 0.011").rc == 0);
+  const auto r = run("export " + dir + "/r/snapshots/phi_0.011.h5 --lammps " + dir + "/s.dump");
   CHECK(r.rc == 0);
   std::ifstream in(dir + "/s.dump");
   std::string line, all;

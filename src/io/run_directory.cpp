@@ -34,6 +34,8 @@ void RunDirectory::clear_results() const {
     fs::remove_all(fs::path(path_) / old);
 }
 
+void RunDirectory::create_root() const { fs::create_directories(path_); }
+
 void RunDirectory::create_layout() const {
   fs::create_directories(fs::path(path_) / "checkpoints");
   fs::create_directories(fs::path(path_) / "snapshots");

@@ -25,6 +25,8 @@ class RunDirectory {
   bool holds_results() const;
   // Removes every output of an earlier run (compress --force).
   void clear_results() const;
+  // Creates the directory itself (the lock file lives in it).
+  void create_root() const;
   // Creates the directory with its checkpoints/ and snapshots/ folders.
   void create_layout() const;
   void write_config(const std::string& json) const;  // atomically

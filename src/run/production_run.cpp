@@ -17,12 +17,14 @@
 #include "io/aggregate_file.hpp"
 #include "io/checkpoint_file.hpp"
 #include "io/run_directory.hpp"
+#include "io/run_lock.hpp"
 #include "io/run_log.hpp"
 #include "io/snapshot_file.hpp"
 #include "io/timeseries_csv.hpp"
 #include "io/xdmf_file.hpp"
 #include "run/block_averager.hpp"
 #include "run/snapshot_content.hpp"
+#include "util/shell_quote.hpp"
 
 namespace dustdem {
 
@@ -100,10 +102,10 @@ class Run {
     summary(t0, first_step);
     if (out.interrupted)
       spdlog::info("stopped by signal {} at step {} (phi = {:.5f}); continue with: dustdem resume {}", g_stop_signal.load(),
-                   sim_.step_count(), out.phi, cfg_.run_dir);
+                   sim_.step_count(), out.phi, shell_quote(cfg_.run_dir));
     else if (out.step_limit)
       spdlog::info("stopped at the step limit {} (phi = {:.5f}); continue with: dustdem resume {} --max-steps N", cfg_.max_steps,
-                   out.phi, cfg_.run_dir);
+                   out.phi, shell_quote(cfg_.run_dir));
     else
       spdlog::info("reached phi_stop = {} at step {} (phi = {:.5f})", cfg_.phi_stop, sim_.step_count(), out.phi);
     return out;
@@ -169,9 +171,8 @@ class Run {
 }  // namespace
 
 RunOutcome start_run(const RunConfig& config, bool force) {
+  config.validate();
   const RunDirectory dir(config.run_dir);
-  if (dir.holds_results() && !force)
-    throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
   const AggregateFile agg = read_aggregate_file(config.aggregate);
   RunConfig cfg = config;
   cfg.n = static_cast<std::int64_t>(agg.aggregate.positions.size());
@@ -179,30 +180,36 @@ RunOutcome start_run(const RunConfig& config, bool force) {
   if (std::fabs(cfg.material.radius - agg.aggregate.radius) > 1e-12 * agg.aggregate.radius)
     throw std::invalid_argument(fmt::format("material radius {} m does not match the radius {} m of {}", cfg.material.radius,
                                             agg.aggregate.radius, config.aggregate));
-  if (!(cfg.cv > 0)) throw std::invalid_argument(fmt::format("--cv must be positive, got {}", cfg.cv));
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
   Simulation sim(cfg.simulation(), agg.aggregate.positions, agg.aggregate.bonds);  // validates before any step
-  if (!(cfg.phi_stop > sim.filling_factor()))
-    throw std::invalid_argument(fmt::format("--phi-stop {} is not above the starting filling factor {:.6g}", cfg.phi_stop,
-                                            sim.filling_factor()));
+  cfg.apply_start(sim.filling_factor());
+  // Everything above only read the aggregate: a refused run creates nothing.
+  dir.create_root();
+  const RunLock lock = RunLock::for_run(config.run_dir);  // before anything in the directory is looked at or removed
+  if (dir.holds_results() && !force)
+    throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
   if (force) dir.clear_results();
   dir.create_layout();
   dir.write_config(cfg.to_json());
   RunLog log(dir.log_path());
-  spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
-               cfg.run_dir);
-  const Material& m = sim.config().material;
-  spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
-               cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
-  Run run(cfg, std::move(sim), TimeSeriesCsv::create(dir.timeseries_path(), column_names(kTimeSeriesColumns)),
-          TimeSeriesCsv::create(dir.kinetic_pressure_path(), column_names(kKineticPressureColumns)), 0, nullptr);
-  return run.loop();
+  return log.record_failure([&] {
+    spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
+                 cfg.run_dir);
+    const Material& m = sim.config().material;
+    spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
+                 cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
+    Run run(cfg, std::move(sim), TimeSeriesCsv::create(dir.timeseries_path(), column_names(kTimeSeriesColumns)),
+            TimeSeriesCsv::create(dir.kinetic_pressure_path(), column_names(kKineticPressureColumns)), 0, nullptr);
+    return run.loop();
+  });
 }
 
-RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
+namespace {
+
+// resume_run under the run-directory lock, with run.log open.
+RunOutcome resume_locked(const std::string& run_dir, const ResumeOptions& options) {
   const RunDirectory dir(run_dir);
   const auto candidates = dir.checkpoints_newest_first();
-  if (candidates.empty()) throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
   std::optional<CheckpointData> data;
   std::string used;
   for (const auto& path : candidates) {
@@ -221,11 +228,11 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   if (!data) throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} are corrupt)", run_dir, candidates.size()));
   RunConfig cfg = RunConfig::from_json(data->config_json, used);
   cfg.run_dir = run_dir;
-  if (options.phi_stop > 0) cfg.phi_stop = options.phi_stop;
+  if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
   if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
   if (options.threads >= 0) cfg.threads = options.threads;
+  cfg.validate();
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
-  RunLog log(dir.log_path());
   Simulation sim(cfg.simulation(), std::move(data->engine));
   spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}", run_dir, used, sim.step_count(), sim.filling_factor(),
                cfg.phi_stop);
@@ -233,6 +240,19 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   auto kinetic_csv = TimeSeriesCsv::reopen(dir.kinetic_pressure_path(), data->kinetic_bytes);
   Run run(cfg, std::move(sim), std::move(csv), std::move(kinetic_csv), data->next_snapshot, &data->block);
   return run.loop();
+}
+
+}  // namespace
+
+RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
+  const RunDirectory dir(run_dir);
+  if (dir.checkpoints_newest_first().empty()) {
+    refuse_if_in_use(run_dir);  // a run that has not checkpointed yet is in use, not "without checkpoints"
+    throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
+  }
+  const RunLock lock = RunLock::for_run(run_dir);
+  RunLog log(dir.log_path());  // before the checkpoints are read: a fallback is logged there too
+  return log.record_failure([&] { return resume_locked(run_dir, options); });
 }
 
 }  // namespace dustdem
