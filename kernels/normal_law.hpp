@@ -3,7 +3,7 @@
 // engine asks of a normal law — when a contact forms, when it breaks, its force and its
 // potential — in one place. The contact kernel and the energy ledger (snap-in, breaking,
 // stored energy) call it; nothing else knows the law. A second law is a second type with the
-// same five members, chosen once at set-up (docs/ARCHITECTURE.md, "Add a normal law").
+// same members, chosen once at set-up (docs/ARCHITECTURE.md, "Add a normal law").
 #include "jkr.hpp"
 
 namespace dustdem {
@@ -17,13 +17,13 @@ struct JkrNormalLaw {
   const jkr::YTable* table = nullptr;
 
   // A pair at squared distance d² becomes a contact (PHYSICS §2: d ≤ 2r1).
-  bool forms(double d2) const { return d2 <= two_r1 * two_r1; }
+  [[gnu::always_inline]] bool forms(double d2) const { return d2 <= two_r1 * two_r1; }
   // An existing contact at compression x breaks (PHYSICS §2: below x_break).
-  static bool breaks(double x) { return x < jkr::x_break; }
+  [[gnu::always_inline]] static bool breaks(double x) { return x < jkr::x_break; }
   // x = δ/δ0 of a contact at distance d (the kernel's form: a multiply, not a divide).
-  double compression(double d) const { return (two_r1 - d) * inv_delta0; }
+  [[gnu::always_inline]] double compression(double d) const { return (two_r1 - d) * inv_delta0; }
   // Normal force [N], + repulsive, at x ≥ x_break.
-  double force(double x) const { return Fc * table->z(x); }
+  [[gnu::always_inline]] double force(double x) const { return Fc * table->z(x); }
   // Potential [J], zero at a = 0 (dU/dδ = F), at x ≥ x_break.
   double potential(double x) const { return jkr::potential_of_y(table->y(x)) * Fc * delta0; }
   // Potential at distance d [J]; x by division, as the ledger has always computed it (the

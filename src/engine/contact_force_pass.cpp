@@ -6,9 +6,6 @@ namespace dustdem {
 
 namespace {
 
-Vec3 load(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z, std::size_t k) {
-  return {x[k], y[k], z[k]};
-}
 void store(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, std::size_t k, Vec3 v) {
   x[k] = v.x; y[k] = v.y; z[k] = v.z;
 }
@@ -29,50 +26,80 @@ ForcePassSums& ForcePassSums::operator+=(const ForcePassSums& o) {
   return *this;
 }
 
-// The slot loop is one function on purpose: gathering the inputs, the kernel call and the
-// stores stay in one place the compiler can see whole (it is the hottest loop of the code).
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init) {
   const std::size_t nc = c.size();
   out.resize(nc);
-  ContactLaw fresh = law;  // the kernel's Δt serves only the twist increment
-  fresh.dt = 0;
   const double inv_damp = law.damping > 0 ? 1.0 / law.damping : 0.0;
-  return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) {
+  const auto split = static_cast<std::int64_t>(std::min(first_new, nc));
+  return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) __attribute__((flatten)) {
+    // The slot loop is written out whole, over local restrict pointers declared here: the
+    // compiler then knows no store of the loop aliases another array or the law (a lambda
+    // capture or a reference would hide that, measured 8-10 % slower).
+    const ContactLaw settled = law;
+    ContactLaw fresh = law;  // the kernel's Δt serves only the twist increment
+    fresh.dt = 0;
+    const Domain::ImageRule image = dom.image_rule();
+    const std::int32_t* __restrict ca = c.a.data();
+    const std::int32_t* __restrict cb = c.b.data();
+    double* __restrict bax = c.bax.data();
+    double* __restrict bay = c.bay.data();
+    double* __restrict baz = c.baz.data();
+    double* __restrict bbx = c.bbx.data();
+    double* __restrict bby = c.bby.data();
+    double* __restrict bbz = c.bbz.data();
+    double* __restrict phi = c.phi.data();
+    double* __restrict npx = c.npx.data();
+    double* __restrict npy = c.npy.data();
+    double* __restrict npz = c.npz.data();
+    double* __restrict ofx = out.fx.data();
+    double* __restrict ofy = out.fy.data();
+    double* __restrict ofz = out.fz.data();
+    double* __restrict otax = out.tax.data();
+    double* __restrict otay = out.tay.data();
+    double* __restrict otaz = out.taz.data();
+    double* __restrict otbx = out.tbx.data();
+    double* __restrict otby = out.tby.data();
+    double* __restrict otbz = out.tbz.data();
+    double* __restrict od = out.d.data();
+    double* __restrict ox = out.x.data();
+    double* __restrict ofn = out.F_jkr.data();
+    double* __restrict ofd = out.F_damp.data();
+    std::uint8_t* __restrict obroken = out.broken.data();
     ForcePassSums s;
     for (std::int64_t k = begin; k < end; ++k) {
-      const std::int32_t a = c.a[k], b = c.b[k];
-      const MinimumImage im = dom.image(p, a, b);
-      ContactInput in{im.r,
-                      Vec3{p.vx[a] - p.vx[b], p.vy[a] - p.vy[b], p.vz[a] - p.vz[b]} - Ldot * im.shift,  // PHYSICS §6.4
-                      {p.wx[a], p.wy[a], p.wz[a]},
-                      {p.wx[b], p.wy[b], p.wz[b]},
-                      {p.qw[a], p.qx[a], p.qy[a], p.qz[a]},
-                      {p.qw[b], p.qx[b], p.qy[b], p.qz[b]}};
-      ContactState st{load(c.bax, c.bay, c.baz, k), load(c.bbx, c.bby, c.bbz, k), c.phi[k], load(c.npx, c.npy, c.npz, k)};
-      const ContactOutput o = evaluate_contact(static_cast<std::size_t>(k) < first_new ? law : fresh, in, st);
-      out.d[k] = o.d;
-      out.x[k] = o.x;
+      const std::int32_t a = ca[k], b = cb[k];
+      const MinimumImage im = image(p, a, b);
+      const ContactInput in{im.r,
+                            Vec3{p.vx[a] - p.vx[b], p.vy[a] - p.vy[b], p.vz[a] - p.vz[b]} - Ldot * im.shift,  // PHYSICS §6.4
+                            {p.wx[a], p.wy[a], p.wz[a]},
+                            {p.wx[b], p.wy[b], p.wz[b]},
+                            {p.qw[a], p.qx[a], p.qy[a], p.qz[a]},
+                            {p.qw[b], p.qx[b], p.qy[b], p.qz[b]}};
+      ContactState st{{bax[k], bay[k], baz[k]}, {bbx[k], bby[k], bbz[k]}, phi[k], {npx[k], npy[k], npz[k]}};
+      const ContactOutput o = evaluate_contact(k < split ? settled : fresh, in, st);
+      od[k] = o.d;
+      ox[k] = o.x;
       if (o.broken) {
-        out.broken[k] = 1;
+        obroken[k] = 1;
         ++s.broken;
-        out.F_jkr[k] = out.F_damp[k] = 0;
-        store(out.fx, out.fy, out.fz, k, {});
-        store(out.tax, out.tay, out.taz, k, {});
-        store(out.tbx, out.tby, out.tbz, k, {});
+        ofn[k] = ofd[k] = 0;
+        ofx[k] = ofy[k] = ofz[k] = 0;
+        otax[k] = otay[k] = otaz[k] = 0;
+        otbx[k] = otby[k] = otbz[k] = 0;
         continue;
       }
       if (o.lost.pointers_moved) {  // rare: write the corrected pointers back
-        store(c.bax, c.bay, c.baz, k, st.body_a);
-        store(c.bbx, c.bby, c.bbz, k, st.body_b);
+        bax[k] = st.body_a.x; bay[k] = st.body_a.y; baz[k] = st.body_a.z;
+        bbx[k] = st.body_b.x; bby[k] = st.body_b.y; bbz[k] = st.body_b.z;
       }
-      c.phi[k] = st.phi;
-      store(c.npx, c.npy, c.npz, k, st.n_prev);
-      out.F_jkr[k] = o.F_jkr;
-      out.F_damp[k] = o.F_damp;
-      store(out.fx, out.fy, out.fz, k, o.force_a);
-      store(out.tax, out.tay, out.taz, k, o.torque_a);
-      store(out.tbx, out.tby, out.tbz, k, o.torque_b);
+      phi[k] = st.phi;
+      npx[k] = st.n_prev.x; npy[k] = st.n_prev.y; npz[k] = st.n_prev.z;
+      ofn[k] = o.F_jkr;
+      ofd[k] = o.F_damp;
+      ofx[k] = o.force_a.x; ofy[k] = o.force_a.y; ofz[k] = o.force_a.z;
+      otax[k] = o.torque_a.x; otay[k] = o.torque_a.y; otaz[k] = o.torque_a.z;
+      otbx[k] = o.torque_b.x; otby[k] = o.torque_b.y; otbz[k] = o.torque_b.z;
       s.virial_jkr += o.d * o.F_jkr;
       s.virial_damp += o.d * o.F_damp;
       s.force_jkr += o.F_jkr;

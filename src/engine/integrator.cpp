@@ -80,8 +80,10 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
 
 KickSums Integrator::second_kick(Particles& p, const Domain& dom) const {
   const double hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
-  DUSTDEM_PARTICLE_ARRAYS(p);
-  return dom.sum_blocks(static_cast<std::int64_t>(p.size()), KickSums{}, [&](std::int64_t begin, std::int64_t end) {
+  return dom.sum_blocks(static_cast<std::int64_t>(p.size()), KickSums{}, [&p, hm, hi](std::int64_t begin, std::int64_t end) {
+    // The restrict locals are declared inside the block: captured from outside, they would be
+    // reached through the closure and lose their no-alias promise (the loop stops vectorizing).
+    DUSTDEM_PARTICLE_ARRAYS(p);
     double vvx = 0, vvy = 0, vvz = 0, xvx = 0, xvy = 0, xvz = 0, xxx = 0, xxy = 0, xxz = 0;
     double svx = 0, svy = 0, svz = 0, sx = 0, sy = 0, sz = 0, w2max = 0;
 #pragma omp simd reduction(+ : vvx, vvy, vvz, xvx, xvy, xvz, xxx, xxy, xxz, svx, svy, svz, sx, sy, sz) reduction(max : w2max)
