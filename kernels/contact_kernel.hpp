@@ -1,6 +1,6 @@
 #pragma once
 // One contact, one step: JKR + damping along n_c, twisting update, inelastic pointer
-// corrections and the three springs (PHYSICS §2-§4, in the order of §5 steps 5-6).
+// corrections and the three springs (MODEL §2-§4, in the order of §5 steps 5-6).
 // Pure function of explicit inputs; the engine's loop gathers inputs from the SoA arrays.
 #include "damping.hpp"
 #include "normal_law.hpp"
@@ -18,7 +18,7 @@ struct ContactModel {
   double damping = 0;       // k_n m / t_c [kg/s]
   double dt = 0;
   tangential::Params springs;
-  bool inelastic = true;    // PHYSICS §4.5 limits on (off only for conservation tests)
+  bool inelastic = true;    // MODEL §4.5 limits on (off only for conservation tests)
 };
 using ContactLaw = ContactModel<JkrNormalLaw>;
 
@@ -51,20 +51,20 @@ template <class NormalLaw>
   const double d = norm(in.r);
   out.d = d;
   out.x = law.normal.compression(d);
-  if (law.normal.breaks(out.x)) {  // PHYSICS §2: deleted below x_break, y(x) never evaluated there
+  if (law.normal.breaks(out.x)) {  // MODEL §2: deleted below x_break, y(x) never evaluated there
     out.broken = true;
     return out;
   }
   const Vec3 n_c = (1.0 / d) * in.r;
   out.F_jkr = law.normal.force(out.x);
-  out.F_damp = damping::normal_force(law.damping, dot(in.v, n_c));  // PHYSICS §3
-  // PHYSICS §4.3 twisting, with ω^{n+1/2} and the mid-step normal.
+  out.F_damp = damping::normal_force(law.damping, dot(in.v, n_c));  // MODEL §3
+  // MODEL §4.3 twisting, with ω^{n+1/2} and the mid-step normal.
   st.phi += tangential::twist_increment(in.w_a, in.w_b, st.n_prev, n_c, law.dt);
   st.n_prev = n_c;
   Vec3 n_a = rotate_vector(in.q_a, st.body_a), n_b = rotate_vector(in.q_b, st.body_b);
   if (law.inelastic && tangential::beyond_limits(law.springs, n_c, n_a, n_b, st.phi)) {
     out.lost = tangential::apply_inelastic_limits(law.springs, n_c, n_a, n_b, st.phi);
-    if (out.lost.pointers_moved) {  // PHYSICS §4.5 step 4: back to the body frame
+    if (out.lost.pointers_moved) {  // MODEL §4.5 step 4: back to the body frame
       st.body_a = rotate_vector_inverse(in.q_a, n_a);
       st.body_b = rotate_vector_inverse(in.q_b, n_b);
     }

@@ -1,5 +1,5 @@
 #pragma once
-// Normal damping, PHYSICS §3: F_D = −k_n (m/t_c) v_n with v_n = (v_i − v_j − s L̇)·n_c
+// Normal damping, MODEL §3: F_D = −k_n (m/t_c) v_n with v_n = (v_i − v_j − s L̇)·n_c
 // (v_n > 0: separating). Same sign convention as the JKR force (+ repulsive, along n_c on i).
 
 namespace dustdem::damping {

@@ -1,5 +1,5 @@
 #pragma once
-// JKR normal force with hysteresis, PHYSICS §2, in the dimensionless variables
+// JKR normal force with hysteresis, MODEL §2, in the dimensionless variables
 //   x = δ/δ0 (compression), y = (a/a0)^{1/2} (contact radius), z = F/F_c (force, + repulsive).
 // Geometry x = 3y⁴ − 2y, force z = 4(y⁶ − y³), potential U_N = F_c δ0 (4.8y¹⁰ − 8y⁷ + 2y⁴).
 #include <algorithm>
@@ -9,7 +9,7 @@
 
 namespace dustdem::jkr {
 
-// PHYSICS §2: a contact exists down to x_break = −(9/16)^{1/3}, where y = 6^{-1/3}.
+// MODEL §2: a contact exists down to x_break = −(9/16)^{1/3}, where y = 6^{-1/3}.
 inline const double x_break = -std::cbrt(9.0 / 16.0);
 // The same value as a compile-time constant, so vector loops need not load a global.
 inline constexpr double x_break_value = -0.8254818122236567;
@@ -21,7 +21,7 @@ constexpr double z_of_y(double y) {
   return 4.0 * (y3 * y3 - y3);
 }
 
-// Potential energy in units of F_c δ0, zero at a = 0 (PHYSICS §2); dU/dδ = +F.
+// Potential energy in units of F_c δ0, zero at a = 0 (MODEL §2); dU/dδ = +F.
 constexpr double potential_of_y(double y) {
   const double y2 = y * y, y4 = y2 * y2, y7 = y4 * y2 * y, y10 = y7 * y2 * y;
   return 4.8 * y10 - 8.0 * y7 + 2.0 * y4;
@@ -30,7 +30,7 @@ constexpr double potential_of_y(double y) {
 // Residual of the contact-geometry quartic, 3y⁴ − 2y − x.
 constexpr double quartic_residual(double x, double y) { return 3.0 * y * y * y * y - 2.0 * y - x; }
 
-// The exact closed form printed in [A24] Sect. 2 (PHYSICS §2): largest real root of 3y⁴−2y−x.
+// The exact closed form printed in [A24] Sect. 2 (MODEL §2): largest real root of 3y⁴−2y−x.
 // Safeguard: for x > 2 the two terms of A cancel (relative loss ~ 4x^{3/2} ulps), so A = 2m is
 // taken from the cancellation-free sinh form there; for x > 0 one Newton step polishes the
 // root (the quartic's slope 12y³−2 ≥ 2.9 there, so the step only removes round-off).
@@ -51,7 +51,7 @@ inline double y_closed_form(double x) {
 
 inline double z_closed_form(double x) { return z_of_y(y_closed_form(x)); }
 
-// Precomputed y(x) for the hot loop (PHYSICS §2, DESIGN "lessons": no roots per contact).
+// Precomputed y(x) for the hot loop (MODEL §2, DESIGN "lessons": no roots per contact).
 // y has a square-root singularity at x_break, so it is tabulated in s = sqrt(x − x_break),
 // where it is smooth, and interpolated by cubic Hermite polynomials (values and exact slopes
 // dy/ds at the nodes). Past x_max the closed form is used.

@@ -8,7 +8,7 @@
 
 namespace dustdem {
 
-// JKR with hysteresis (PHYSICS §2): forms at d ≤ 2r1 (x ≥ 0), holds down to x_break < 0.
+// JKR with hysteresis (MODEL §2): forms at d ≤ 2r1 (x ≥ 0), holds down to x_break < 0.
 struct JkrNormalLaw {
   double two_r1 = 0;      // contact forms at d ≤ 2r1
   double delta0 = 0;      // δ0 [m]
@@ -16,9 +16,9 @@ struct JkrNormalLaw {
   double Fc = 0;          // F_c [N]
   const jkr::YTable* table = nullptr;
 
-  // A pair at squared distance d² becomes a contact (PHYSICS §2: d ≤ 2r1).
+  // A pair at squared distance d² becomes a contact (MODEL §2: d ≤ 2r1).
   [[gnu::always_inline]] bool forms(double d2) const { return d2 <= two_r1 * two_r1; }
-  // An existing contact at compression x breaks (PHYSICS §2: below x_break).
+  // An existing contact at compression x breaks (MODEL §2: below x_break).
   [[gnu::always_inline]] static bool breaks(double x) { return x < jkr::x_break; }
   // x = δ/δ0 of a contact at distance d (the kernel's form: a multiply, not a divide).
   [[gnu::always_inline]] double compression(double d) const { return (two_r1 - d) * inv_delta0; }

@@ -1,5 +1,5 @@
 #pragma once
-// Orientation quaternions, PHYSICS §4.2: q maps body -> lab, dq/dt = ½ ω ⊗ q (lab ω).
+// Orientation quaternions, MODEL §4.2: q maps body -> lab, dq/dt = ½ ω ⊗ q (lab ω).
 #include "vec3.hpp"
 
 namespace dustdem {
@@ -36,7 +36,7 @@ inline Quat normalized(Quat q) {
 
 inline bool is_small_rotation(double omega2, double dt) { return 0.25 * omega2 * dt * dt < 1e-2; }
 
-// PHYSICS §4.2: rotate q by the lab angular velocity ω over dt (exact axis-angle step).
+// MODEL §4.2: rotate q by the lab angular velocity ω over dt (exact axis-angle step).
 inline Quat rotate_by(Quat q, Vec3 omega, double dt) {
   const double w2 = dot(omega, omega);
   if (is_small_rotation(w2, dt)) return rotate_small(q, omega, dt);
@@ -54,7 +54,7 @@ inline Quat rotate_by(Quat q, Vec3 omega, double dt) {
 // R(q)ᵀ v = R(q*) v.
 [[gnu::always_inline]] constexpr Vec3 rotate_vector_inverse(Quat q, Vec3 v) { return rotate_vector({q.w, -q.x, -q.y, -q.z}, v); }
 
-// PHYSICS §4.2 rotation matrix of q = (w, x, y, z).
+// MODEL §4.2 rotation matrix of q = (w, x, y, z).
 constexpr Mat3 rotation_matrix(Quat q) {
   const double w = q.w, x = q.x, y = q.y, z = q.z;
   return Mat3{{1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y),

@@ -1,5 +1,5 @@
 #pragma once
-// Rolling, sliding and twisting springs with their inelastic limits (PHYSICS §4, Wada et al.
+// Rolling, sliding and twisting springs with their inelastic limits (MODEL §4, Wada et al.
 // 2007). Pure functions of the contact pointers n_i, n_j (lab frame, unit vectors from each
 // centre to the contact point), the normal n_c (unit, from j to i) and the twist angle φ.
 #include "vec3.hpp"
@@ -17,14 +17,14 @@ struct Params {
   double phi_crit = 0;   // critical twisting angle [rad]
 };
 
-// PHYSICS §4.3 displacements.
+// MODEL §4.3 displacements.
 constexpr Vec3 rolling_displacement(const Params& p, Vec3 n_i, Vec3 n_j) { return p.R * (n_i + n_j); }
 constexpr Vec3 sliding_displacement(const Params& p, Vec3 n_i, Vec3 n_j, Vec3 n_c) {
   const Vec3 dn = n_i - n_j;
   return p.r1 * (dn - dot(dn, n_c) * n_c);
 }
 
-// PHYSICS §4.4 spring energies.
+// MODEL §4.4 spring energies.
 constexpr double rolling_energy(const Params& p, Vec3 xi) { return 0.5 * p.k_r * dot(xi, xi); }
 constexpr double sliding_energy(const Params& p, Vec3 zeta) { return 0.5 * p.k_s * dot(zeta, zeta); }
 constexpr double twisting_energy(const Params& p, double phi) { return 0.5 * p.k_t * phi * phi; }
@@ -34,7 +34,7 @@ struct Dissipation {
   bool pointers_moved = false;            // a sliding or rolling correction was applied
 };
 
-// True when any spring is past its PHYSICS §4.5 limit (cheap, squared compares: the common
+// True when any spring is past its MODEL §4.5 limit (cheap, squared compares: the common
 // path of a slow compression never pays for the correction).
 [[gnu::always_inline]] inline bool beyond_limits(const Params& p, Vec3 n_c, Vec3 n_i, Vec3 n_j, double phi) {
   const Vec3 zeta = sliding_displacement(p, n_i, n_j, n_c), xi = rolling_displacement(p, n_i, n_j);
@@ -42,7 +42,7 @@ struct Dissipation {
 }
 
 namespace detail {
-// PHYSICS §4.5 pointer move for a displacement u past its limit u_crit: c = (1 − u_crit/|u|) u,
+// MODEL §4.5 pointer move for a displacement u past its limit u_crit: c = (1 − u_crit/|u|) u,
 // n_i ← normalize(n_i − α_i c/(2ℓ)), n_j ← normalize(n_j + s α_j c/(2ℓ)), α = 1/(1 − (n·ĉ)²).
 // s = +1 (sliding: opposite moves) or −1 (rolling: same moves). False when |c| is zero.
 inline bool move_pointers(Vec3 u, double u_crit, double two_ell, double s, Vec3& n_i, Vec3& n_j) {
@@ -58,7 +58,7 @@ inline bool move_pointers(Vec3 u, double u_crit, double two_ell, double s, Vec3&
 }
 }  // namespace detail
 
-// PHYSICS §4.5: move the pointers so the sliding and then the rolling displacement sit at
+// MODEL §4.5: move the pointers so the sliding and then the rolling displacement sit at
 // their critical values, and clamp |φ| ≤ φ_crit symmetrically (the [DS] one-sided clamp is a
 // bug). The energy each spring loses is returned as dissipated (exact U before − U after).
 [[gnu::noinline]] inline Dissipation apply_inelastic_limits(const Params& p, Vec3 n_c, Vec3& n_i, Vec3& n_j, double& phi) {
@@ -91,7 +91,7 @@ struct ForceTorque {
   Vec3 torque_j;  // total spring torque on j
 };
 
-// PHYSICS §4.4: exact gradients of U_r, U_s, U_t. d is the centre distance |r_ij|.
+// MODEL §4.4: exact gradients of U_r, U_s, U_t. d is the centre distance |r_ij|.
 [[gnu::always_inline]] inline ForceTorque spring_forces(const Params& p, Vec3 n_c, double d, Vec3 n_i, Vec3 n_j, double phi) {
   const Vec3 dn = n_i - n_j;
   const Vec3 zeta = p.r1 * (dn - dot(dn, n_c) * n_c);
@@ -105,7 +105,7 @@ struct ForceTorque {
   return out;
 }
 
-// PHYSICS §4.3 twisting update: φ += Δt (ω_i − ω_j)·n̂_mid, n̂_mid = normalize(n_prev + n_c).
+// MODEL §4.3 twisting update: φ += Δt (ω_i − ω_j)·n̂_mid, n̂_mid = normalize(n_prev + n_c).
 [[gnu::always_inline]] inline double twist_increment(Vec3 omega_i, Vec3 omega_j, Vec3 n_prev, Vec3 n_c, double dt) {
   return dt * dot(omega_i - omega_j, normalized(n_prev + n_c));
 }

@@ -51,3 +51,6 @@ dustdem_test(test_run_status test_run_status.cpp)
 add_dependencies(test_run_status dustdem)
 dustdem_test(test_strict_options test_strict_options.cpp)
 add_dependencies(test_strict_options dustdem)
+
+# Every MODEL §n cited in the code and docs exists in docs/MODEL.md; nothing refers outside the project.
+add_test(NAME test_citations COMMAND bash ${PROJECT_SOURCE_DIR}/tools/check_citations.sh ${PROJECT_SOURCE_DIR})

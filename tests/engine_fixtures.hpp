@@ -44,8 +44,8 @@ inline void set_velocity(Simulation& s, std::int64_t id, Vec3 v, Vec3 w = {}) {
 
 inline Vec3 vec(const mini_json::Value& v) { return {v[0].num(), v[1].num(), v[2].num()}; }
 
-// A copy of ../shared/testdata/chain4_elastic.json (the independent reference of PHYSICS §10.7),
-// kept in the repository so the tests do not depend on where shared/ is checked out.
+// The independent reference trajectory of MODEL §10.7 (a copy of the physics reference's test data),
+// kept in the repository so the tests need nothing outside it.
 inline mini_json::Value chain4() { return mini_json::read_file(std::string(DUSTDEM_TEST_DATA) + "/chain4_elastic.json"); }
 
 // The bent 4-sphere chain of testdata/chain4_elastic.json, initial velocities and spins set.

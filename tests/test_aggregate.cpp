@@ -1,4 +1,4 @@
-// BCCA / BPCA generator and the aggregate file, PHYSICS §9, §10.8.
+// BCCA / BPCA generator and the aggregate file, MODEL §9, §10.8.
 #include <doctest/doctest.h>
 #include <omp.h>
 
@@ -65,7 +65,7 @@ TEST_CASE("BCCA 2^14: grid check of overlaps and the tree") {
 }
 
 TEST_CASE("BCCA statistics over 8 seeds: D_f in [1.85, 2.0], R_g(2^12), R_g(2^14) as D_f ~ 1.9, k0 ~ 1.1 imply") {
-  // Level-averaged ln R_g over the seeds, then one fit (PHYSICS §9).
+  // Level-averaged ln R_g over the seeds, then one fit (MODEL §9).
   Aggregate pooled;
   pooled.radius = r1;
   double log_rg12 = 0, log_rg14 = 0;

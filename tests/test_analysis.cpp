@@ -1,4 +1,4 @@
-// Analysis on tiny synthetic inputs with known answers (PHYSICS §8.4).
+// Analysis on tiny synthetic inputs with known answers (MODEL §8.4).
 #include <doctest/doctest.h>
 
 #include <cmath>

@@ -1,7 +1,7 @@
-// The physics a small compression must show (PHYSICS §8.5, §10.7, §10.9): the [A24] identity
+// The physics a small compression must show (MODEL §8.5, §10.7, §10.9): the [A24] identity
 // g ≈ 4c0/(⟨Z⟩φ), ⟨Z⟩ starting at 2(N−1)/N, and the energy ledger.
 //
-// Why this set-up: with touching bonds (PHYSICS §6.5) each bond releases 0.50 F_c δ0 as it
+// Why this set-up: with touching bonds (MODEL §6.5) each bond releases 0.50 F_c δ0 as it
 // relaxes and ~1e-16 J stays in the undamped tangential modes of a 2^10 aggregate for ~1e5 t_c;
 // at φ ≈ 0.02 its kinetic pressure is 20–40 % of the small P of a 2^10 network. Bonds started at
 // equilibrium leave only the motion the compression itself makes (∝ C_v); at C_v = 1e-6 that is
@@ -77,10 +77,10 @@ TEST_CASE("2^10 BCCA, ice, C_v = 1e-6, k_n = 0.1, bonds at equilibrium, to phi =
   double worst = 0;
   for (const auto& r : rows) {
     // Below φ ≈ 0.02 a 2^10 network's mean force crosses zero (|⟨F⟩| ~ 1e-5 F_c against a spread
-    // of ~1e-3 F_c) and the d–F correlation of PHYSICS §8.5 dominates the ratio.
+    // of ~1e-3 F_c) and the d–F correlation of MODEL §8.5 dominates the ratio.
     if (r[phi] < 0.02) continue;
     CAPTURE(r[phi]);
-    // Bookkeeping identity (PHYSICS §10.9): with the virial pressure the relation is exact to
+    // Bookkeeping identity (MODEL §10.9): with the virial pressure the relation is exact to
     // within the d–F correlation, 2 %.
     const double g_virial = r[F_mean] / (std::numbers::pi * m.r1 * m.r1 * (r[P_jkr] + r[P_damp]));
     CHECK(std::fabs(g_virial / r[g_pred] - 1) < 0.02);
@@ -92,7 +92,7 @@ TEST_CASE("2^10 BCCA, ice, C_v = 1e-6, k_n = 0.1, bonds at equilibrium, to phi =
   MESSAGE(checked << " blocks with phi >= 0.02, worst |g/g_pred - 1| = " << worst);
   CHECK(checked > 20);
 
-  // Energy ledger (PHYSICS §10.7) of the box-frame motion in the shrinking box, exactly:
+  // Energy ledger (MODEL §10.7) of the box-frame motion in the shrinking box, exactly:
   // −∫(P_jkr + P_damp + P_kin_box) dV = Δ(K + U) + ΣW − Δ[(L̇/L) Σ m x·v]
   // (the power of the images is (L̇/L)(Σ x_i·F_i − Σ d F) and Σ x·F = d/dt Σ m x·v − 2K; the
   // wrap jumps cancel). Start: at rest, every bond at x = 1.

@@ -1,5 +1,5 @@
 // Engine geometry: periodic images, boundary crossing, contact detection, determinism,
-// bad input (PHYSICS §2, §5, §6).
+// bad input (MODEL §2, §5, §6).
 #include <doctest/doctest.h>
 #include <omp.h>
 
@@ -22,7 +22,7 @@ Vec3 min_image(Vec3 r, double L) {
   return r - L * Vec3{std::round(r.x / L), std::round(r.y / L), std::round(r.z / L)};
 }
 
-// Every pair at d ≤ 2r1 must hold a contact; every contact must have d ≤ 2r1 + δ_c (PHYSICS §2).
+// Every pair at d ≤ 2r1 must hold a contact; every contact must have d ≤ 2r1 + δ_c (MODEL §2).
 void check_against_oracle(const Simulation& s) {
   const auto& p = s.particles();
   const Material& m = s.config().material;
@@ -186,7 +186,7 @@ TEST_CASE("bad initial state and configuration are refused before any step") {
   SimulationConfig neg = c;
   neg.cv = -1e-7;
   CHECK_THROWS_AS(Simulation(neg, pair, {{0, 1}}), std::invalid_argument);
-  SimulationConfig tiny;  // the PHYSICS §6.5 box of a lone pair holds < 3 neighbour cells
+  SimulationConfig tiny;  // the MODEL §6.5 box of a lone pair holds < 3 neighbour cells
   CHECK_THROWS_WITH_AS(Simulation(tiny, pair, {{0, 1}}), doctest::Contains("fewer than 3"), std::invalid_argument);
   SimulationConfig small = c;
   small.box_length = 1.5 * r1;
@@ -201,7 +201,7 @@ TEST_CASE("a run that blows up stops naming the step and the particle") {
   CHECK_THROWS_WITH_AS(s.step(), doctest::Contains("step 1: particle id 1"), std::runtime_error);
 }
 
-TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (PHYSICS §7 correction)") {
+TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (MODEL §7, §12)") {
   const Aggregate agg = generate_aggregate(AggregateType::Bcca, 256, 5, 1e-7);
   SimulationConfig c;
   c.cv = 1e-3;  // a = L̇/L = −2 C_v/t_c ≈ −1e7 /s: a flow of ~10 m/s across the aggregate

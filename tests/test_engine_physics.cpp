@@ -1,4 +1,4 @@
-// Engine against analytic and reference physics: PHYSICS §10.3, §10.4, §10.7.
+// Engine against analytic and reference physics: MODEL §10.3, §10.4, §10.7.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -25,7 +25,7 @@ double separation(const Simulation& s) { return norm(position(s, 1) - position(s
 
 }  // namespace
 
-TEST_CASE("pair normal oscillation: period 6.307 t_c (PHYSICS §10.3)") {
+TEST_CASE("pair normal oscillation: period 6.307 t_c (MODEL §10.3)") {
   Simulation s = normal_pair(1.01, 0.0, 0.1);
   const Material& m = s.config().material;
   const double d_eq = 2 * m.r1 - m.delta0;
@@ -43,7 +43,7 @@ TEST_CASE("pair normal oscillation: period 6.307 t_c (PHYSICS §10.3)") {
   CHECK(period == doctest::Approx(6.307).epsilon(0.005));
 }
 
-TEST_CASE("pair normal oscillation with damping: amplitude decays as exp(-k_n t/t_c) (PHYSICS §10.3)") {
+TEST_CASE("pair normal oscillation with damping: amplitude decays as exp(-k_n t/t_c) (MODEL §10.3)") {
   const double kn = 0.01;
   Simulation s = normal_pair(1.01, kn, 0.1);
   const Material& m = s.config().material;
@@ -81,7 +81,7 @@ struct Collision {
   double restitution;
 };
 
-// Head-on collision at relative speed v (no damping, Δt = 0.01 t_c), PHYSICS §10.4.
+// Head-on collision at relative speed v (no damping, Δt = 0.01 t_c), MODEL §10.4.
 Collision head_on(double v_rel) {
   SimulationConfig c = open_space(0.01, 0.0);
   const Material& m = c.material;
@@ -109,7 +109,7 @@ Collision head_on(double v_rel) {
 
 }  // namespace
 
-TEST_CASE("head-on collision: sticking threshold and restitution (PHYSICS §10.4)") {
+TEST_CASE("head-on collision: sticking threshold and restitution (MODEL §10.4)") {
   const double v_stick = 5.955;
   CHECK(head_on(0.98 * v_stick).stuck);
   const Collision fast = head_on(1.02 * v_stick);
@@ -124,7 +124,7 @@ TEST_CASE("head-on collision: sticking threshold and restitution (PHYSICS §10.4
   }
 }
 
-TEST_CASE("bent 4-sphere chain matches the independent reference trajectory (PHYSICS §10.7)") {
+TEST_CASE("bent 4-sphere chain matches the independent reference trajectory (MODEL §10.7)") {
   const auto ref = chain4();
   SimulationConfig c = open_space(0.1, 0.0);
   c.inelastic = false;
@@ -169,7 +169,7 @@ double energy_error(double dt_tc, double tc_total, double* drift = nullptr) {
 }
 }  // namespace
 
-TEST_CASE("energy: bounded error, no drift over 1e5 steps, error shrinking as dt^2 (PHYSICS §10.7)") {
+TEST_CASE("energy: bounded error, no drift over 1e5 steps, error shrinking as dt^2 (MODEL §10.7)") {
   double drift = 0;
   const double e10 = energy_error(0.1, 1e4, &drift);  // 1e5 steps
   MESSAGE("max |dE| at dt = 0.1 t_c over 1e5 steps: " << e10 << " J; second-half/first-half = " << drift);
@@ -238,7 +238,7 @@ TEST_CASE("refresh_forces books no damping dissipation: no time passes") {
   CHECK(s.dissipation().damp > 0.0);
 }
 
-TEST_CASE("time is step x dt, not an accumulated sum (PHYSICS §6.1)") {
+TEST_CASE("time is step x dt, not an accumulated sum (MODEL §6.1)") {
   Simulation s = normal_pair(1.0, 0.0, 0.1);
   const double dt = 0.1 * s.config().material.tc;
   for (int k = 0; k < 5000; ++k) s.step();
@@ -246,7 +246,7 @@ TEST_CASE("time is step x dt, not an accumulated sum (PHYSICS §6.1)") {
   CHECK(s.box_length() == s.box().length(5000 * dt));
 }
 
-TEST_CASE("a contact created in a step starts that step with zero twist (PHYSICS §4.3)") {
+TEST_CASE("a contact created in a step starts that step with zero twist (MODEL §4.3)") {
   SimulationConfig c = open_space(0.1, 0.0);
   const double r1 = c.material.r1, dt = 0.1 * c.material.tc;
   // 0-1 bonded; 2 approaches 0 along x while spinning about x (the contact normal).

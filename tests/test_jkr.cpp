@@ -1,4 +1,4 @@
-// JKR kernel, PHYSICS §2 and §10.2.
+// JKR kernel, MODEL §2 and §10.2.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -8,7 +8,7 @@
 
 using namespace dustdem;
 
-TEST_CASE("closed form reproduces the PHYSICS §2 table to 1e-10 relative") {
+TEST_CASE("closed form reproduces the MODEL §2 table to 1e-10 relative") {
   struct Row { double x, y, z; };
   // The table prints 6 digits; exact values are used where the table states them.
   const double xb = -std::cbrt(9.0 / 16.0);
@@ -46,7 +46,7 @@ TEST_CASE("closed form: quartic residual below 1e-12 from x_break to 100") {
   CHECK(jkr::y_closed_form(jkr::x_break + 1e-6) > jkr::y_break);
 }
 
-TEST_CASE("potential: dU/dδ = F and the PHYSICS §2 reference values") {
+TEST_CASE("potential: dU/dδ = F and the MODEL §2 reference values") {
   // U in units of F_c δ0; δ_c/δ0 = (9/16)^{1/3}, so U/(F_c δ_c) = U/(F_c δ0) / (9/16)^{1/3}.
   const double to_fcdc = 1.0 / std::cbrt(9.0 / 16.0);
   CHECK(jkr::potential_of_y(1.0) * to_fcdc == doctest::Approx(-1.4537).epsilon(1e-4));

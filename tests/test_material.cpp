@@ -1,4 +1,4 @@
-// PHYSICS §1 table and the [A24] printed values (§10.1).
+// MODEL §1 table and the [A24] printed values (§10.1).
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -14,7 +14,7 @@ namespace {
 bool sig(double a, double b, int digits = 4) { return std::fabs(a - b) <= 0.5 * std::pow(10.0, 1 - digits) * std::fabs(b); }
 }  // namespace
 
-TEST_CASE("ice: PHYSICS §1 derived quantities to 4 significant digits") {
+TEST_CASE("ice: MODEL §1 derived quantities to 4 significant digits") {
   const Material m = Material::from(Material::preset("ice"));
   CHECK(sig(m.R, 5.000e-8));
   CHECK(sig(m.E_star, 3.733e9));
@@ -42,7 +42,7 @@ TEST_CASE("ice: PHYSICS §1 derived quantities to 4 significant digits") {
   CHECK(sig(6.0 * m.Fc / (5.0 * m.delta0), 55.42));    // k_N at x = 1
 }
 
-TEST_CASE("glass: PHYSICS §1 derived quantities to 4 significant digits") {
+TEST_CASE("glass: MODEL §1 derived quantities to 4 significant digits") {
   const Material m = Material::from(Material::preset("glass"));
   CHECK(sig(m.E_star, 2.780e10));
   CHECK(sig(m.G, 2.308e10));
@@ -63,7 +63,7 @@ TEST_CASE("glass: PHYSICS §1 derived quantities to 4 significant digits") {
   CHECK(sig(m.k_s * m.zeta_crit, 2.520e-8));
 }
 
-TEST_CASE("[A24] printed values (PHYSICS §10.1)") {
+TEST_CASE("[A24] printed values (MODEL §10.1)") {
   const Material m = Material::from(Material::preset("ice"));
   CHECK(sig(m.a0, 12.4e-9, 3));
   CHECK(sig(m.delta0, 1.0203e-9, 5));
@@ -74,7 +74,7 @@ TEST_CASE("[A24] printed values (PHYSICS §10.1)") {
   CHECK(sig(m.c0, 1.00513, 6));
 }
 
-TEST_CASE("twisting conventions and the exact t_c (PHYSICS §1, §4.6)") {
+TEST_CASE("twisting conventions and the exact t_c (MODEL §1, §4.6)") {
   MaterialInputs in = Material::preset("ice");
   in.twist = TwistConvention::ReducedShear;
   CHECK(sig(Material::from(in).k_t, 8.078e-15));

@@ -1,4 +1,4 @@
-// Tangential springs and inelastic limits with prescribed kinematics, PHYSICS §4, §10.5, §10.6.
+// Tangential springs and inelastic limits with prescribed kinematics, MODEL §4, §10.5, §10.6.
 #include <doctest/doctest.h>
 
 #include <cmath>
@@ -15,7 +15,7 @@ using namespace dustdem;
 namespace {
 
 // Two spheres with fixed centres on the z axis (n_c = +e_z from j to i) at d = 2r1 − δ0,
-// spun with prescribed angular velocities; pointers are body-fixed (PHYSICS §4.1 option a).
+// spun with prescribed angular velocities; pointers are body-fixed (MODEL §4.1 option a).
 struct PrescribedPair {
   Material mat = Material::from(Material::preset("ice"));
   tangential::Params p = mat.tangential_params();

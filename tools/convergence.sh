@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Convergence of P(phi) in the numerical parameters (PHYSICS §10.9 ◆): for each seed, a base
+# Convergence of P(phi) in the numerical parameters (MODEL §10.9 ◆): for each seed, a base
 # compression and three variants that change one parameter each (C_v halved, the other k_n,
 # dt halved), then the table of P(variant)/P(base) per phi (tools/convergence_table.py).
 #   bash tools/convergence.sh [--n 1024] [--seeds "1 2 3"] [--material ice] [--cv 1e-5] [--kn 0.1]

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Table of P(variant)/P(base) per phi from the runs of tools/convergence.sh (PHYSICS §10.9 ◆).
+"""Table of P(variant)/P(base) per phi from the runs of tools/convergence.sh (MODEL §10.9 ◆).
 
 P is the block pressure of timeseries.csv averaged over the blocks within 5 % of each phi
 (interpolated between the two nearest blocks where none is that close).
@@ -91,7 +91,7 @@ def main():
         print("| %.2f | %.4g | %.3f | %s |" % (phi, statistics.fmean(bp), scatter, " | ".join(cells)))
     print()
     for v, label, bound in variants:
-        print("%s: largest |mean ratio − 1| = %.3f, largest s.e. %.3f (PHYSICS §10.9 bound %g)" % (label, worst[v], worst_se[v], bound))
+        print("%s: largest |mean ratio − 1| = %.3f, largest s.e. %.3f (MODEL §10.9 bound %g)" % (label, worst[v], worst_se[v], bound))
     print("verdicts (95 % interval of the mean over seeds, Student t): within = the whole interval inside the bound; "
           "not resolved = the interval holds 1 but reaches past the bound (more seeds or a larger N needed); "
           "OUTSIDE = the interval excludes 1 and reaches past the bound (a real effect, not shown to be within it)")

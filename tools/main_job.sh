@@ -39,7 +39,7 @@ if [ -d "$run_dir/checkpoints" ] && [ -n "$(ls "$run_dir"/checkpoints/ckpt_*.h5 
   "$dustdem" resume "$run_dir" --threads "$threads"
 else
   "$dustdem" aggregate --n "$n" --seed 1 --material "$material" -o "$agg" --force
-  # Estimated run time from the measured speed on this machine (PHYSICS §5: steps = ln(phi_stop/phi0) / (6 C_v dt/t_c)).
+  # Estimated run time from the measured speed on this machine (MODEL §5: steps = ln(phi_stop/phi0) / (6 C_v dt/t_c)).
   "$dustdem" bench "$agg" --steps 300 --threads "$threads" --json > runs/${preset}_bench.json
   /usr/bin/python3 - "$phi_stop" "$cv" runs/${preset}_bench.json <<'PY'
 import json, math, sys

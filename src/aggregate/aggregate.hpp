@@ -1,5 +1,5 @@
 #pragma once
-// A hit-and-stick aggregate (PHYSICS §9): monomer centres, the bond tree, and how it was made.
+// A hit-and-stick aggregate (MODEL §9): monomer centres, the bond tree, and how it was made.
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -26,7 +26,7 @@ struct Aggregate {
 
 enum class AggregateType { Bcca, Bpca };
 
-// PHYSICS §9. Throws std::invalid_argument for N < 2 or (BCCA) N not a power of two.
+// MODEL §9. Throws std::invalid_argument for N < 2 or (BCCA) N not a power of two.
 Aggregate generate_aggregate(AggregateType type, std::int64_t n, std::uint64_t seed, double radius);
 
 }  // namespace dustdem

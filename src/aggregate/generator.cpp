@@ -1,4 +1,4 @@
-// Ballistic aggregation, PHYSICS §9: BCCA (equal-size cluster pairs) and BPCA (one monomer at
+// Ballistic aggregation, MODEL §9: BCCA (equal-size cluster pairs) and BPCA (one monomer at
 // a time), hit-and-stick with rejection of misses. The first-contact search projects the
 // target cluster onto the plane ⟂ the approach direction and bins it in a 2-D grid of cell
 // 2r1, so each travelling monomer only meets the targets within 2r1 of its path.
@@ -90,7 +90,7 @@ class ProjectedGrid {
   std::vector<std::int64_t> start_, fill_, order_, cell_of_;
 };
 
-// PHYSICS §9 steps 2a-2f: B (translated so both COMs sit at the origin) approaches A along u
+// MODEL §9 steps 2a-2f: B (translated so both COMs sit at the origin) approaches A along u
 // with offset b until first contact; B's particles are moved in place. Returns the bond.
 Bond merge_pair(std::vector<Vec3>& pos, const Cluster& A, const Cluster& B, double r1, Rng& rng, ProjectedGrid& grid) {
   const Vec3 ca = centre_of_mass(pos, A.members), cb = centre_of_mass(pos, B.members);
@@ -119,7 +119,7 @@ Bond merge_pair(std::vector<Vec3>& pos, const Cluster& A, const Cluster& B, doub
         if (t < t_star) { t_star = t; bond = {ip, jq}; }
       });
     }
-    if (bond.i < 0) continue;  // miss: redraw u and b (PHYSICS §9 step 2e)
+    if (bond.i < 0) continue;  // miss: redraw u and b (MODEL §9 step 2e)
     const Vec3 shift = b + t_star * u;
     for (auto k : B.members) pos[k] += shift;
     return bond;

@@ -54,7 +54,7 @@ StructureReport structure_report(const Aggregate& agg) {
   r.radius_of_gyration = radius_of_gyration(agg.positions);
   r.characteristic_radius = std::sqrt(5.0 / 3.0) * r.radius_of_gyration;
   r.extent = extent_of(agg.positions);
-  // PHYSICS §9: least-squares fit of ln N = D_f ln(R_g/r1) + ln k0 over the stages with N ≥ 16.
+  // MODEL §9: least-squares fit of ln N = D_f ln(R_g/r1) + ln k0 over the stages with N ≥ 16.
   double sx = 0, sy = 0, sxx = 0, sxy = 0;
   int m = 0;
   for (std::size_t k = 0; k < agg.history_n.size(); ++k) {

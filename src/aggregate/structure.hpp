@@ -1,5 +1,5 @@
 #pragma once
-// Structure figures and checks of an aggregate (PHYSICS §9).
+// Structure figures and checks of an aggregate (MODEL §9).
 #include <string>
 
 #include "aggregate/aggregate.hpp"
@@ -19,7 +19,7 @@ double radius_of_gyration(const std::vector<Vec3>& positions);
 StructureReport structure_report(const Aggregate& agg);
 // Centre of the axis-aligned bounding box of the centres (the compression box is centred there).
 Vec3 bounding_box_centre(const std::vector<Vec3>& positions);
-// PHYSICS §6.5: L0 = max over the axes of (extent + 2 r1).
+// MODEL §6.5: L0 = max over the axes of (extent + 2 r1).
 double initial_box_length(const std::vector<Vec3>& positions, double radius);
 
 struct ContactCheck {

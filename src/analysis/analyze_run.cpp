@@ -25,7 +25,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// [A19] coordination law quoted by [A24] (PHYSICS §8.5).
+// [A19] coordination law quoted by [A24] (MODEL §8.5).
 double z_law(double phi) { return 2.0 + 9.38 * std::pow(phi, 1.62); }
 
 struct Table {
@@ -134,7 +134,7 @@ void write_analysis(const fs::path& dir, const Material& m, const fs::path& out,
       all.push_back(f);
       if (s.x[k] > 0) pos.push_back(f);
       sum_d += s.d[k]; sum_f += s.F_jkr[k]; sum_df += s.d[k] * s.F_jkr[k];
-      virial += s.d[k] * (s.F_jkr[k] + s.F_damp[k]);  // PHYSICS §7, contact part
+      virial += s.d[k] * (s.F_jkr[k] + s.F_damp[k]);  // MODEL §7, contact part
     }
     for (const auto& [set, forces] : {std::pair{"all", &all}, std::pair{"pos", &pos}}) {
       std::vector<std::vector<double>> cum;
@@ -148,7 +148,7 @@ void write_analysis(const fs::path& dir, const Material& m, const fs::path& out,
     }
     const ForceSummary sa = summarize(all, 1e-3), sp = summarize(pos, 1e-3);
     const double nc = static_cast<double>(s.x.size());
-    // PHYSICS §8.5: relative d–F covariance, cov(d, F)/(d̄ ⟨F⟩).
+    // MODEL §8.5: relative d–F covariance, cov(d, F)/(d̄ ⟨F⟩).
     const double cov_rel = nc > 0 ? (sum_df / nc - (sum_d / nc) * (sum_f / nc)) / ((sum_d / nc) * (sum_f / nc)) : 0.0;
     // Kinetic pressure both ways (README "Kinetic pressure"), and the contact part for scale.
     const double V = s.L * s.L * s.L;

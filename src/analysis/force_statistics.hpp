@@ -1,5 +1,5 @@
 #pragma once
-// Contact-force statistics of PHYSICS §8: cumulative and differential distributions, means,
+// Contact-force statistics of MODEL §8: cumulative and differential distributions, means,
 // force-free fraction, and the dead ends of the contact network.
 #include <cstdint>
 #include <vector>

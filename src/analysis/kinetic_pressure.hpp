@@ -1,5 +1,5 @@
 #pragma once
-// Kinetic pressure of a particle state in the shrinking box (PHYSICS §7 and the README's
+// Kinetic pressure of a particle state in the shrinking box (MODEL §7 and the README's
 // "Kinetic pressure"): from box-frame velocities, and from the velocities relative to the mean
 // flow, the per-axis least-squares linear field u_c = α_c x_c + β_c (α = L̇/L where the network
 // deforms with the box, ≈ 0 where an unpercolated aggregate does not). Two passes over the

@@ -13,7 +13,7 @@ SnapshotStructure structure_measures(const std::vector<double>& position, const 
   s.n_contacts = normals.size();
   s.contacts = fabric_tensor(normals);
   // Signed JKR forces, as issue 15 asks: with d ≈ 2r1 at every contact, Σ F n⊗n = (V/d) σ_jkr
-  // (PHYSICS §7's virial), so this tensor is σ_jkr / tr σ_jkr and its anisotropy the stress
+  // (MODEL §7's virial), so this tensor is σ_jkr / tr σ_jkr and its anisotropy the stress
   // ratio q/(3p). Tensile contacts (F < 0) enter with their sign, so the eigenvalues may leave
   // [0, 1] and the anisotropy may exceed 1 where ⟨F⟩ is small beside the spread of F.
   s.forces = fabric_tensor(normals, F_jkr);

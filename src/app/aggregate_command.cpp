@@ -44,7 +44,7 @@ void log_report(const StructureReport& r, double r1) {
 
 void add_aggregate_command(CLI::App& app) {
   auto o = std::make_shared<AggregateOptions>();
-  auto* cmd = app.add_subcommand("aggregate", "build a ballistic aggregate (PHYSICS 9) and write it as HDF5");
+  auto* cmd = app.add_subcommand("aggregate", "build a ballistic aggregate (MODEL §9) and write it as HDF5");
   cmd->add_option("--n", o->n, "number of monomers (BCCA: a power of two)")->required();
   cmd->add_option("--seed", o->seed, "random seed");
   cmd->add_option("--type", o->type, "bcca (cluster-cluster) or bpca (particle-cluster)")->check(CLI::IsMember({"bcca", "bpca"}));
@@ -74,7 +74,7 @@ namespace {
 void export_lammps_data(const std::string& input, const std::string& output, bool force) {
   const AggregateFile file = read_aggregate_file(input);
   const Aggregate& a = file.aggregate;
-  // PHYSICS §6.5: the initial compression box, centred on the aggregate's bounding box.
+  // MODEL §6.5: the initial compression box, centred on the aggregate's bounding box.
   const double L = initial_box_length(a.positions, a.radius);
   const Vec3 centre = bounding_box_centre(a.positions);
   write_atomically(output, force, [&](const std::string& tmp) {

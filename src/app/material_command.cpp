@@ -52,7 +52,7 @@ std::vector<Row> derived_rows(const Material& m) {
 void add_material_command(CLI::App& app) {
   auto opts = std::make_shared<MaterialOptions>();
   auto json = std::make_shared<bool>(false);
-  auto* cmd = app.add_subcommand("material", "print the derived constants of a material (PHYSICS 1)");
+  auto* cmd = app.add_subcommand("material", "print the derived constants of a material (MODEL §1)");
   opts->add_to(*cmd, /*name_positional=*/true);
   cmd->add_flag("--json", *json, "print one JSON object (SI values)");
   cmd->callback([opts, json] {

@@ -15,8 +15,8 @@ void MaterialOptions::add_to(CLI::App& cmd, bool name_positional) {
   cmd.add_option("--density", density, "material density [kg/m^3]");
   cmd.add_option("--radius", radius, "monomer radius r1 [m]");
   cmd.add_option("--xi-crit", xi_crit, "critical rolling displacement [m] (default 8e-10)");
-  cmd.add_option("--twist-convention", twist, "k_t convention (PHYSICS 4.6): half-shear, reduced-shear, full-shear");
-  cmd.add_flag("--exact-tc", exact_tc, "t_c = sqrt(m* delta_c/F_c) instead of the 0.95 form (PHYSICS 1)");
+  cmd.add_option("--twist-convention", twist, "k_t convention (MODEL §4.6): half-shear, reduced-shear, full-shear");
+  cmd.add_flag("--exact-tc", exact_tc, "t_c = sqrt(m* delta_c/F_c) instead of the 0.95 form (MODEL §1)");
 }
 
 Material MaterialOptions::resolve() const {

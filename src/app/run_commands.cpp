@@ -1,4 +1,4 @@
-// dustdem compress / resume: production runs (PHYSICS §6-§8). The options are only parsed
+// dustdem compress / resume: production runs (MODEL §6-§8). The options are only parsed
 // here; RunConfig::validate checks them all, in one place.
 #include <memory>
 #include <stdexcept>
@@ -35,16 +35,16 @@ void add_run_options(CLI::App& cmd, RunConfig& r) {
 
 void add_compress_command(CLI::App& app) {
   auto o = std::make_shared<CompressOptions>();
-  auto* cmd = app.add_subcommand("compress", "compress an aggregate in a shrinking periodic box (PHYSICS 6)");
+  auto* cmd = app.add_subcommand("compress", "compress an aggregate in a shrinking periodic box (MODEL §6)");
   cmd->add_option("aggregate", o->run.aggregate, "aggregate file (.h5) from dustdem aggregate")->required();
   cmd->add_option("-o,--output", o->run.run_dir, "run directory")->required();
   o->material.add_to(*cmd, /*name_positional=*/false);
   cmd->add_option("--cv", o->run.cv, "compression rate C_v: dL/dt = -2 C_v L / t_c");
-  cmd->add_option("--kn", o->run.kn, "normal damping coefficient k_n (PHYSICS 3)");
+  cmd->add_option("--kn", o->run.kn, "normal damping coefficient k_n (MODEL §3)");
   cmd->add_option("--dt", o->run.dt_tc, "time step in units of t_c");
   cmd->add_option("--skin", o->run.skin_r1, "neighbour-list skin in units of r1");
   cmd->add_option("--initial-bonds", o->run.initial_bonds,
-                  "touching: bonds start at d = 2 r1 as built (PHYSICS 6.5); equilibrium: at d = 2 r1 - delta0")
+                  "touching: bonds start at d = 2 r1 as built (MODEL §6.5); equilibrium: at d = 2 r1 - delta0")
       ->check(CLI::IsMember({"touching", "equilibrium"}));
   cmd->add_option("--average-window", o->run.average_window_tc, "averaging block in units of t_c");
   cmd->add_option("--sample-every", o->run.sample_every, "steps between samples of the block averages (1-10)");

@@ -71,7 +71,7 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
       const std::int32_t a = ca[k], b = cb[k];
       const MinimumImage im = image(p, a, b);
       const ContactInput in{im.r,
-                            Vec3{p.vx[a] - p.vx[b], p.vy[a] - p.vy[b], p.vz[a] - p.vz[b]} - Ldot * im.shift,  // PHYSICS §6.4
+                            Vec3{p.vx[a] - p.vx[b], p.vy[a] - p.vy[b], p.vz[a] - p.vz[b]} - Ldot * im.shift,  // MODEL §6.4
                             {p.wx[a], p.wy[a], p.wz[a]},
                             {p.wx[b], p.wy[b], p.wz[b]},
                             {p.qw[a], p.qx[a], p.qy[a], p.qz[a]},

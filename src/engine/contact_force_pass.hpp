@@ -1,5 +1,5 @@
 #pragma once
-// PHYSICS §5 steps 5-6: the slot loop that evaluates every contact with the kernel of
+// MODEL §5 steps 5-6: the slot loop that evaluates every contact with the kernel of
 // kernels/contact_kernel.hpp, writes its results into SlotOutputs and returns the sums the
 // pressure and the energy ledger need; then the gather that adds the per-slot results to the
 // particles in a fixed order (DESIGN example 5: race-free and thread-count independent).
@@ -24,7 +24,7 @@ struct ForcePassSums {
 // Evaluates every slot; the contacts' spring state (φ, n_prev, corrected pointers) advances
 // in place. Broken contacts get zero outputs and out.broken = 1 (the caller removes them).
 // `damping_dt` is the step over which the damping dissipation F_D²/c Δt is booked. Slots from
-// `first_new` on were created in this step: their twist does not advance (PHYSICS §4.3: all
+// `first_new` on were created in this step: their twist does not advance (MODEL §4.3: all
 // three displacements are zero at creation). The pass's sums are added, block by block, to `init`.
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init);

@@ -14,7 +14,7 @@ double create_contact(const Particles& p, ContactMap& c, const Domain& dom, std:
   if (p.id[ia] > p.id[ib]) std::swap(ia, ib);  // slot end a holds the smaller id
   const Vec3 r = dom.separation(p, ia, ib);
   const Vec3 n_c = normalized(r);
-  // PHYSICS §4.1: n_a = −n_c, n_b = +n_c, frozen in the body frames; φ = 0; n_prev = n_c.
+  // MODEL §4.1: n_a = −n_c, n_b = +n_c, frozen in the body frames; φ = 0; n_prev = n_c.
   c.insert(pair_key(p.id[ia], p.id[ib]), ia, ib, rotate_vector_inverse(orientation(p, ia), -n_c),
            rotate_vector_inverse(orientation(p, ib), n_c), 0.0, n_c);
   return norm(r);
@@ -24,7 +24,7 @@ void form_contacts(const std::vector<CandidatePair>& pairs, const Particles& p, 
                    const JkrNormalLaw& law, Dissipation& lost) {
   for (const auto& pr : pairs) {
     const double d = create_contact(p, c, dom, pr.a, pr.b);
-    lost.snap_in -= law.potential_at(d);  // the potential jumps from 0 to U_N(x) (PHYSICS §2, §10.7)
+    lost.snap_in -= law.potential_at(d);  // the potential jumps from 0 to U_N(x) (MODEL §2, §10.7)
   }
 }
 
@@ -34,7 +34,7 @@ void remove_broken_contacts(const ContactLaw& law, const Particles& p, ContactMa
   for (std::int64_t k = static_cast<std::int64_t>(c.size()) - 1; k >= 0; --k) {
     if (!out.broken[k]) continue;
     const std::int32_t a = c.a[k], b = c.b[k];
-    // PHYSICS §2: U_N(x_break) and the spring energies are dissipated with the contact.
+    // MODEL §2: U_N(x_break) and the spring energies are dissipated with the contact.
     const SlotGeometry g = slot_geometry(p, c, dom, static_cast<std::size_t>(k));
     const Vec3 n_c = normalized(g.r);
     lost.breaking += law.normal.potential_at_break() +

@@ -1,6 +1,6 @@
 #pragma once
-// Contacts come and go: creation with the PHYSICS §4.1 pointers, removal of broken contacts,
-// and the energy ledger of both (PHYSICS §2, §10.7): a new contact jumps from U = 0 to U_N(x)
+// Contacts come and go: creation with the MODEL §4.1 pointers, removal of broken contacts,
+// and the energy ledger of both (MODEL §2, §10.7): a new contact jumps from U = 0 to U_N(x)
 // (the snap-in term), a broken one takes U_N(x_break) and its spring energies with it.
 #include <cstdint>
 #include <vector>

@@ -13,7 +13,7 @@ Vec3 load(const std::vector<double>& x, const std::vector<double>& y, const std:
 }  // namespace
 
 double peculiar_v2(const KickSums& s, std::size_t count) {
-  // PHYSICS §7 (correction): the kinetic pressure is carried by the velocities relative to the
+  // MODEL §7 (a departure from the original reference, MODEL §12): the kinetic pressure is carried by the velocities relative to the
   // mean flow. In the shrinking box that flow is linear, u_c(x) = α_c x_c + β_c per axis: α = L̇/L
   // once the network deforms with the box, ≈ 0 while an unpercolated aggregate ignores it. So
   // the flow is the least-squares fit of v_c on x_c, and Σ|w|² the residual of that fit:

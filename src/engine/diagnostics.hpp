@@ -1,7 +1,7 @@
 #pragma once
 // What the outputs read off the state, none of it on the hot path: the stored energies of the
-// ledger (PHYSICS §10.7), the peculiar kinetic energy of the pressure (PHYSICS §7), contact
-// records (PHYSICS §8), momenta.
+// ledger (MODEL §10.7), the peculiar kinetic energy of the pressure (MODEL §7), contact
+// records (MODEL §8), momenta.
 #include <cstdint>
 #include <vector>
 
@@ -19,7 +19,7 @@ struct Energies {
   double total() const { return kinetic + rotational + normal + roll + slide + twist; }
 };
 
-// One contact as the outputs see it (PHYSICS §8): ids, state and forces of the last evaluation.
+// One contact as the outputs see it (MODEL §8): ids, state and forces of the last evaluation.
 struct ContactRecord {
   std::int64_t id_a, id_b;
   double x, F_jkr, F_damp, d, phi;

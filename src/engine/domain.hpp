@@ -39,7 +39,7 @@ class Domain {
     }
   };
   ImageRule image_rule() const { return {L_, inv_L_}; }
-  // Pair vector and image shift of a − b (PHYSICS §6.4).
+  // Pair vector and image shift of a − b (MODEL §6.4).
   MinimumImage image(const Particles& p, std::int32_t a, std::int32_t b) const { return image_rule()(p, a, b); }
   Vec3 separation(const Particles& p, std::int32_t a, std::int32_t b) const { return image(p, a, b).r; }
 

@@ -29,7 +29,7 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
                                    std::int64_t step) const {
   const auto n = static_cast<std::int64_t>(p.size());
   const double dt = dt_, hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
-  // PHYSICS §6.1: the closed form at t^{n+1}. §6.3: a particle leaving through a face
+  // MODEL §6.1: the closed form at t^{n+1}. §6.3: a particle leaving through a face
   // re-enters as its image, velocity converted. It moves < r1 per step (checked below), so
   // one shift per axis suffices; written branch-free so the loop vectorizes.
   const double half = 0.5 * L_new, Ldot = Ldot_new;
@@ -39,7 +39,7 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
     vc += shift * Ldot;
   };
   DUSTDEM_PARTICLE_ARRAYS(p);
-  // PHYSICS §4.2 orientations: the branch-free small-angle step when no particle can turn by
+  // MODEL §4.2 orientations: the branch-free small-angle step when no particle can turn by
   // 0.2 rad or more in this step (|ω^{n+1/2}| ≤ w_bound); the exact step otherwise. Both give
   // identical results for small angles, so the choice (made before the loop so the loop has
   // one path) changes only the speed.
@@ -47,7 +47,7 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
   double v2max = 0, finite_probe = 0;
 #pragma omp parallel for simd schedule(static) reduction(max : v2max) reduction(+ : finite_probe) if (dom.parallel(n))
   for (std::int64_t k = 0; k < n; ++k) {
-    vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];  // PHYSICS §5 step 1
+    vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];  // MODEL §5 step 1
     wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
     const double v2 = vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
     v2max = v2 > v2max ? v2 : v2max;

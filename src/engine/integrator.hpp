@@ -1,5 +1,5 @@
 #pragma once
-// The leapfrog of PHYSICS §5: both half kicks, the drift with the wrap of PHYSICS §6.3, the
+// The leapfrog of MODEL §5: both half kicks, the drift with the wrap of MODEL §6.3, the
 // orientation update of §4.2 and the blow-up check. Knows the particles and the box edge,
 // nothing of contacts.
 #include <cstdint>

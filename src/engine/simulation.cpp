@@ -11,7 +11,7 @@ double Simulation::filling_factor() const {
   return 4.0 * std::numbers::pi * mat_.r1 * mat_.r1 * mat_.r1 * static_cast<double>(p_.size()) / (3.0 * dom_.volume());
 }
 
-// PHYSICS §5, one phase per line, each timed.
+// MODEL §5, one phase per line, each timed.
 void Simulation::step() {
   timers_.run(Phase::Drift, [&] { drift(); });                   // steps 1-3
   timers_.run(Phase::Neighbours, [&] { update_neighbours(); });  // skin check, rebuild, re-sort
@@ -35,7 +35,7 @@ void Simulation::refresh_forces() {
 }
 
 void Simulation::drift() {
-  // PHYSICS §6.1: t^{n+1} = (n+1) Δt, never an accumulated sum of Δt.
+  // MODEL §6.1: t^{n+1} = (n+1) Δt, never an accumulated sum of Δt.
   const double t_new = static_cast<double>(step_ + 1) * integrator_.dt();
   const double L_new = dom_.box().length(t_new);
   const double moved = integrator_.kick_drift_wrap(p_, dom_, L_new, dom_.box().rate(t_new),

@@ -1,5 +1,5 @@
 #pragma once
-// The DEM engine: the step loop of PHYSICS §5 in a periodic box that shrinks as PHYSICS §6
+// The DEM engine: the step loop of MODEL §5 in a periodic box that shrinks as MODEL §6
 // says, over the units of src/engine (integrator, Verlet candidates, contact lifecycle,
 // contact-force pass and gather, diagnostics) and the Domain. Knows nothing about files or
 // text; observers read its state between steps.
@@ -24,12 +24,12 @@ namespace dustdem {
 struct SimulationConfig {
   Material material = Material::from(Material::preset("ice"));
   double dt_tc = 0.1;          // Δt / t_c
-  double kn = 0.01;            // damping coefficient (PHYSICS §3)
-  double cv = 1e-7;            // compression rate (PHYSICS §6.1); 0: fixed box
-  double box_length = 0;       // initial edge L0 [m]; 0: PHYSICS §6.5 from the aggregate
+  double kn = 0.01;            // damping coefficient (MODEL §3)
+  double cv = 1e-7;            // compression rate (MODEL §6.1); 0: fixed box
+  double box_length = 0;       // initial edge L0 [m]; 0: MODEL §6.5 from the aggregate
   double skin_r1 = 0.3;        // Verlet skin / r1
   int resort_every = -1;       // Morton re-sort: -1 at every rebuild, 0 never, k > 0 every k steps
-  bool inelastic = true;       // PHYSICS §4.5 limits (off only in conservation tests)
+  bool inelastic = true;       // MODEL §4.5 limits (off only in conservation tests)
   bool springs = true;         // rolling, sliding, twisting springs (off only in normal-force tests)
   // Start the bonds at the JKR equilibrium d = 2r1 − δ0 (x = 1) instead of touching (x = 0):
   // the aggregate is shrunk about its centroid by 1/c0 (see Simulation::Simulation).
@@ -38,7 +38,7 @@ struct SimulationConfig {
   std::int64_t parallel_min = 2048;
 };
 
-// Maximum stable Δt/t_c (PHYSICS §5): leapfrog needs ω_max Δt < 2 with ω_max = 1.7 (7 k_s/m)^{1/2}.
+// Maximum stable Δt/t_c (MODEL §5): leapfrog needs ω_max Δt < 2 with ω_max = 1.7 (7 k_s/m)^{1/2}.
 double stable_dt_limit_tc(const Material& m);
 
 class Simulation {
@@ -73,7 +73,7 @@ class Simulation {
   const Dissipation& dissipation() const { return lost_; }
   double kinetic_energy() const { return kinetic_; }  // translational, box frame, at integer steps
   // Translational kinetic energy relative to the mean (linear) flow in the shrinking box
-  // (PHYSICS §7, see peculiar_v2): the part that is pressure. At integer steps.
+  // (MODEL §7, see peculiar_v2): the part that is pressure. At integer steps.
   double peculiar_kinetic_energy() const { return kinetic_peculiar_; }
   // (L̇/L) Σ m x·v [J] at integer steps: the boundary term of the energy ledger in the shrinking
   // box, −∫P_box dV = Δ(K + U) + ΣW − Δ[(L̇/L) Σ m x·v] (see BlockAverager::close).
@@ -91,7 +91,7 @@ class Simulation {
  private:
   void validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const;
   void set_up_law();
-  // The phases of step(), in PHYSICS §5 order.
+  // The phases of step(), in MODEL §5 order.
   void drift();
   void update_neighbours();
   void form_new_contacts();

@@ -13,7 +13,7 @@
 namespace dustdem {
 
 double stable_dt_limit_tc(const Material& m) {
-  const double omega_max = 1.7 * std::sqrt(7.0 * m.k_s / m.m);  // PHYSICS §5
+  const double omega_max = 1.7 * std::sqrt(7.0 * m.k_s / m.m);  // MODEL §5
   return 2.0 / (omega_max * m.tc);
 }
 
@@ -21,7 +21,7 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
     : cfg_(config), mat_(config.material) {
   validate(positions, bonds);
   set_up_law();
-  // PHYSICS §6.5 starts from touching bonds (x = 0): each relaxes to x = 1 and releases
+  // MODEL §6.5 starts from touching bonds (x = 0): each relaxes to x = 1 and releases
   // U(0) − U(1) = 0.50 F_c δ0; the part that reaches the undamped tangential modes stays as
   // kinetic energy for ~10⁵ t_c. Shrinking every distance by 2r1/(2r1 − δ0) = c0 puts every
   // bond at x = 1 at once (pairs that come closer than 2r1 become contacts at the first step).
@@ -31,7 +31,7 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
     for (const Vec3& x : positions) centroid += (1.0 / static_cast<double>(positions.size())) * x;
     for (Vec3& x : start) x = centroid + (1.0 / mat_.c0) * (x - centroid);
   }
-  // PHYSICS §6.5: the box is centred on the aggregate's bounding box.
+  // MODEL §6.5: the box is centred on the aggregate's bounding box.
   const Vec3 centre = bounding_box_centre(start);
   const PeriodicBox box{cfg_.box_length > 0 ? cfg_.box_length : initial_box_length(start, mat_.r1), cfg_.cv, mat_.tc};
   dom_ = Domain(box, box.L0, cfg_.parallel_min);
@@ -53,7 +53,7 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
 void Simulation::set_up_law() {
   const double dt = cfg_.dt_tc * mat_.tc;
   law_.normal = {2 * mat_.r1, mat_.delta0, 1.0 / mat_.delta0, mat_.Fc, table_.get()};
-  law_.damping = cfg_.kn * mat_.m / mat_.tc;  // PHYSICS §3
+  law_.damping = cfg_.kn * mat_.m / mat_.tc;  // MODEL §3
   law_.dt = dt;
   law_.springs = mat_.tangential_params();
   if (!cfg_.springs) law_.springs.k_r = law_.springs.k_s = law_.springs.k_t = 0;
@@ -119,7 +119,7 @@ void Simulation::validate(const std::vector<Vec3>& positions, const std::vector<
   if (cfg_.dt_tc > limit)
     throw std::invalid_argument(fmt::format(
         "time step dt = {} t_c exceeds the stability limit {:.3f} t_c of the stiffest (sliding-rotation) mode, "
-        "2/omega_max with omega_max = 1.7 sqrt(7 k_s/m) (PHYSICS 5)", cfg_.dt_tc, limit));
+        "2/omega_max with omega_max = 1.7 sqrt(7 k_s/m) (MODEL §5)", cfg_.dt_tc, limit));
   if (!(std::isfinite(cfg_.kn) && cfg_.kn >= 0)) throw std::invalid_argument(fmt::format("damping k_n = {} must be >= 0", cfg_.kn));
   if (!(std::isfinite(cfg_.cv) && cfg_.cv >= 0)) throw std::invalid_argument(fmt::format("compression rate C_v = {} must be >= 0", cfg_.cv));
   if (!(cfg_.skin_r1 > 0 && cfg_.skin_r1 < 2)) throw std::invalid_argument(fmt::format("skin = {} r1 must lie in (0, 2)", cfg_.skin_r1));

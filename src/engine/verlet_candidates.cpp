@@ -51,7 +51,7 @@ std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, c
 #pragma omp for schedule(static)
     for (std::int64_t k = 0; k < m; ++k) {
       const Vec3 r = dom.separation(p, pairs_[k].a, pairs_[k].b);
-      if (law.forms(dot(r, r))) mine.push_back(k);  // PHYSICS §2: forms at d ≤ 2r1
+      if (law.forms(dot(r, r))) mine.push_back(k);  // MODEL §2: forms at d ≤ 2r1
     }
   }
   std::vector<std::int64_t> formed;

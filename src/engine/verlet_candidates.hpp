@@ -2,7 +2,7 @@
 // The Verlet-candidate list (DESIGN "where the time goes"): the pairs within 2r1 + skin that
 // are not in contact, rebuilt (and the particles Morton re-sorted) only when the largest
 // possible approach since the last rebuild could exceed the skin; between rebuilds only
-// these pairs are tested for new contacts (PHYSICS §5 step 4).
+// these pairs are tested for new contacts (MODEL §5 step 4).
 #include <cstdint>
 #include <vector>
 
@@ -19,7 +19,7 @@ class VerletCandidates {
   VerletCandidates() = default;
   VerletCandidates(double skin, double cutoff) : skin_(skin), cutoff_(cutoff) {}
 
-  // Restores the checkpointed part (PHYSICS-free bookkeeping that a resumed run needs).
+  // Restores the checkpointed part (bookkeeping, not physics, that a resumed run needs).
   void restore(std::vector<CandidatePair> pairs, double L_build, double drift_bound, std::int64_t rebuilds);
   const std::vector<CandidatePair>& pairs() const { return pairs_; }
   double L_build() const { return L_build_; }

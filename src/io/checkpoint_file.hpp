@@ -15,7 +15,7 @@
 
 namespace dustdem {
 
-// 2: the peculiar kinetic energy joined the scalars, kinetic_pressure.csv the progress (PHYSICS §7).
+// 2: the peculiar kinetic energy joined the scalars, kinetic_pressure.csv the progress (MODEL §7).
 // 3: one dataset per field, read by name (was: column blocks read by position).
 inline constexpr std::int64_t kCheckpointSchemaVersion = 3;
 

@@ -17,7 +17,7 @@ inline constexpr std::int64_t kSnapshotSchemaVersion = 1;
 // A snapshot's content as plain data (the engine fills it, analysis reads it back).
 struct SnapshotData {
   double t = 0, t_tc = 0, L = 0, phi = 0, r1 = 0, Fc = 0, delta0 = 0, c0 = 0;
-  double E_kin_box = 0, E_kin_peculiar = 0;  // both kinetic energies (PHYSICS §7)
+  double E_kin_box = 0, E_kin_peculiar = 0;  // both kinetic energies (MODEL §7)
   std::int64_t n = 0, step = 0;
   std::string material_name, program_version;
   std::vector<double> position, velocity, angular_velocity;  // [N,3] flat

@@ -21,12 +21,12 @@ MaterialInputs Material::preset(const std::string& name) {
   MaterialInputs in;
   in.name = name;
   in.radius = 1.0e-7;
-  if (name == "ice") {  // PHYSICS §1, ice
+  if (name == "ice") {  // MODEL §1, ice
     in.surface_energy = 0.1;
     in.young = 7.0e9;
     in.poisson = 0.25;
     in.density = 1000.0;
-  } else if (name == "glass") {  // PHYSICS §1, glass (ξ_crit 8 Å, open question O5)
+  } else if (name == "glass") {  // MODEL §1, glass (ξ_crit 8 Å, open question O5)
     in.surface_energy = 0.02;
     in.young = 54.0e9;
     in.poisson = 0.17;
@@ -70,7 +70,7 @@ Material Material::from(const MaterialInputs& in) {
   mat.k_r = 4.0 * mat.Fc / mat.R;                      // = 12πγ
   mat.k_s = 8.0 * mat.a0 * mat.G_star;
   const double a03 = mat.a0 * mat.a0 * mat.a0;
-  switch (in.twist) {                                  // PHYSICS §4.6
+  switch (in.twist) {                                  // MODEL §4.6
     case TwistConvention::HalfShear: mat.k_t = 16.0 / 3.0 * (mat.G / 2.0) * a03; break;
     case TwistConvention::ReducedShear: mat.k_t = 16.0 / 3.0 * mat.G_star * a03; break;
     case TwistConvention::FullShear: mat.k_t = 16.0 / 3.0 * mat.G * a03; break;

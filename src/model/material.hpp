@@ -1,14 +1,14 @@
 #pragma once
-// Material constants and every derived quantity of PHYSICS §1, computed once and immutable.
+// Material constants and every derived quantity of MODEL §1, computed once and immutable.
 #include <string>
 
 #include "tangential.hpp"
 
 namespace dustdem {
 
-// PHYSICS §4.6: the twisting-spring convention (sources disagree).
+// MODEL §4.6: the twisting-spring convention (sources disagree).
 enum class TwistConvention { HalfShear, ReducedShear, FullShear };
-// PHYSICS §1 notes on t_c: the 0.95 form (default) or the exact sqrt(m* δ_c/F_c).
+// MODEL §1 notes on t_c: the 0.95 form (default) or the exact sqrt(m* δ_c/F_c).
 enum class TimeUnitFormula { Rounded095, Exact };
 
 struct MaterialInputs {
@@ -30,7 +30,7 @@ struct Material {
 
   // Throws std::invalid_argument naming the field and value for non-physical inputs.
   static Material from(const MaterialInputs& in);
-  // Presets "ice" and "glass" (PHYSICS §1); throws std::invalid_argument for other names.
+  // Presets "ice" and "glass" (MODEL §1); throws std::invalid_argument for other names.
   static MaterialInputs preset(const std::string& name);
 
   tangential::Params tangential_params() const {

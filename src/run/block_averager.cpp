@@ -9,17 +9,17 @@ void BlockAverager::sample(const Simulation& sim) {
   const double L = sim.box_length(), V = L * L * L;
   const auto& s = sim.sums();
   const double nc = static_cast<double>(sim.contacts().size()), n = static_cast<double>(sim.particles().size());
-  // PHYSICS §7: P = (2/3V) Σ ½ m w² + (1/3V) Σ d (F_N + F_D), parts kept apart; w is the
-  // velocity relative to the mean flow of the shrinking box (the box-frame v of PHYSICS §7
+  // MODEL §7: P = (2/3V) Σ ½ m w² + (1/3V) Σ d (F_N + F_D), parts kept apart; w is the
+  // velocity relative to the mean flow of the shrinking box (the box-frame v of MODEL §7
   // would count the imposed flow as pressure: see Simulation::peculiar_v2). The box-frame
   // part is kept for the energy ledger.
   acc_.P_jkr += s.virial_jkr / (3 * V);
   acc_.P_damp += s.virial_damp / (3 * V);
   acc_.P_kin += 2 * sim.peculiar_kinetic_energy() / (3 * V);
   acc_.P_kin_box += 2 * sim.kinetic_energy() / (3 * V);
-  acc_.Z += 2 * nc / n;  // PHYSICS §8.2
+  acc_.Z += 2 * nc / n;  // MODEL §8.2
   acc_.n_contacts += nc;
-  acc_.F_mean += nc > 0 ? s.force_jkr / nc : 0.0;  // PHYSICS §8.3, set C
+  acc_.F_mean += nc > 0 ? s.force_jkr / nc : 0.0;  // MODEL §8.3, set C
   acc_.F_mean_pos += s.n_positive > 0 ? s.force_positive / static_cast<double>(s.n_positive) : 0.0;
   acc_.n_pos += static_cast<double>(s.n_positive);
   if (acc_.samples == 0) acc_.t_first = sim.time();
@@ -47,7 +47,7 @@ TimeSeriesRow BlockAverager::close(const Simulation& sim) {
   r.F_mean = acc_.F_mean / k;
   r.F_mean_pos = acc_.F_mean_pos / k;
   r.n_pos = acc_.n_pos / k;
-  r.g = r.F_mean / (std::numbers::pi * m.r1 * m.r1 * r.P);  // PHYSICS §8.5
+  r.g = r.F_mean / (std::numbers::pi * m.r1 * m.r1 * r.P);  // MODEL §8.5
   r.g_pred = 4 * m.c0 / (r.Z * r.phi);
   const Energies e = sim.energies();
   r.E_kin = e.kinetic; r.E_rot = e.rotational; r.U_normal = e.normal; r.U_roll = e.roll; r.U_slide = e.slide; r.U_twist = e.twist;

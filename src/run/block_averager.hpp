@@ -1,6 +1,6 @@
 #pragma once
 // Time averages of the pressure and contact statistics over non-overlapping blocks of the
-// simulated time (PHYSICS §7, §8): sampled every few steps, one row per completed block.
+// simulated time (MODEL §7, §8): sampled every few steps, one row per completed block.
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -38,7 +38,7 @@ inline constexpr TimeSeriesColumn kTimeSeriesColumns[] = {
     {"W_slide", "J", &TimeSeriesRow::W_slide},    {"W_twist", "J", &TimeSeriesRow::W_twist},
     {"W_break", "J", &TimeSeriesRow::W_break},
 };
-// RUN_DIR/kinetic_pressure.csv: both kinetic pressures per block (PHYSICS §7 diagnostic).
+// RUN_DIR/kinetic_pressure.csv: both kinetic pressures per block (MODEL §7 diagnostic).
 inline constexpr TimeSeriesColumn kKineticPressureColumns[] = {
     {"t_tc", "t_c", &TimeSeriesRow::t_tc},           {"phi", "1", &TimeSeriesRow::phi},
     {"P_kin", "Pa", &TimeSeriesRow::P_kin},          {"P_kin_box", "Pa", &TimeSeriesRow::P_kin_box},

@@ -124,7 +124,7 @@ RunStatus read_run_status(const std::string& run_dir) {
       st.phi_from = "run.log";
     }
   }
-  // φ grows as exp(6 C_v t/t_c) (PHYSICS §6): steps left = ln(φ_stop/φ) t_c/(6 C_v Δt).
+  // φ grows as exp(6 C_v t/t_c) (MODEL §6): steps left = ln(φ_stop/φ) t_c/(6 C_v Δt).
   if (st.phi > 0 && st.steps_per_s > 0 && st.phi < st.phi_stop)
     st.seconds_left = std::log(st.phi_stop / st.phi) / (6 * cfg.cv * cfg.dt_tc) / st.steps_per_s;
 

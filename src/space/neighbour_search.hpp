@@ -1,5 +1,5 @@
 #pragma once
-// Cell list over Morton-ordered cells with a skin (PHYSICS §6.4, DESIGN "where the time goes").
+// Cell list over Morton-ordered cells with a skin (MODEL §6.4, DESIGN "where the time goes").
 // At a rebuild the particles are binned into cells of edge ≥ cutoff, sorted by the cell's
 // Morton key, and every pair closer than the cutoff (minimum image) becomes a candidate.
 // Between rebuilds only candidates are tested for new contacts.

@@ -1,6 +1,6 @@
 #pragma once
-// Cubic periodic box [−L/2, L/2)³ that shrinks as dL/dt = −2 C_v L / t_c (PHYSICS §6.1).
-// Particles are never remapped; only the images move (PHYSICS §6.2).
+// Cubic periodic box [−L/2, L/2)³ that shrinks as dL/dt = −2 C_v L / t_c (MODEL §6.1).
+// Particles are never remapped; only the images move (MODEL §6.2).
 #include <cmath>
 
 #include "vec3.hpp"
@@ -21,7 +21,7 @@ struct PeriodicBox {
 // floor(r/L + 0.5) rather than round(): it vectorizes and ties never occur in practice.
 inline double image_shift(double r, double inv_L) { return std::floor(r * inv_L + 0.5); }
 
-// PHYSICS §6.4: the pair vector r_ab = x_a − x_b − L s_ab with s_ab = round((x_a − x_b)/L),
+// MODEL §6.4: the pair vector r_ab = x_a − x_b − L s_ab with s_ab = round((x_a − x_b)/L),
 // and the shift s_ab itself (the relative velocity needs it: v_ab − L̇ s_ab). The one place
 // the minimum image is derived; every pair vector in the engine comes from here.
 struct MinimumImage {

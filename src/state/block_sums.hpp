@@ -1,5 +1,5 @@
 #pragma once
-// Partial sums of the averaging block in progress (PHYSICS §7, §8): checkpointed so that a
+// Partial sums of the averaging block in progress (MODEL §7, §8): checkpointed so that a
 // resumed run closes the block exactly as an uninterrupted one.
 #include <cstdint>
 

@@ -20,10 +20,10 @@ class ContactMap {
   // Slot arrays (SoA). a, b: storage indices of the two particles.
   std::vector<std::int32_t> a, b;
   std::vector<std::uint64_t> key;
-  std::vector<double> bax, bay, baz;  // body-frame pointer of a (PHYSICS §4.1 option a)
+  std::vector<double> bax, bay, baz;  // body-frame pointer of a (MODEL §4.1 option a)
   std::vector<double> bbx, bby, bbz;  // body-frame pointer of b
   std::vector<double> phi;            // twisting angle [rad]
-  std::vector<double> npx, npy, npz;  // previous normal n_c (PHYSICS §4.3)
+  std::vector<double> npx, npy, npz;  // previous normal n_c (MODEL §4.3)
 
   std::size_t size() const { return a.size(); }
   // -1 when absent.

@@ -22,7 +22,7 @@ struct StepSums {
   double force_positive = 0;    // Σ F_N over x > 0
 };
 
-// Running sums of the energy ledger (PHYSICS §10.7) [J].
+// Running sums of the energy ledger (MODEL §10.7) [J].
 struct Dissipation {
   double damp = 0, roll = 0, slide = 0, twist = 0, breaking = 0, snap_in = 0;
   double total() const { return damp + roll + slide + twist + breaking + snap_in; }

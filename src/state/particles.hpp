@@ -10,7 +10,7 @@ namespace dustdem {
 
 struct Particles {
   std::vector<double> x, y, z;           // position [m], inside the box
-  std::vector<double> vx, vy, vz;        // velocity [m/s] (box frame, PHYSICS §6)
+  std::vector<double> vx, vy, vz;        // velocity [m/s] (box frame, MODEL §6)
   std::vector<double> wx, wy, wz;        // angular velocity [rad/s], lab frame
   std::vector<double> qw, qx, qy, qz;    // orientation quaternion, body -> lab
   std::vector<double> fx, fy, fz;        // force [N]
