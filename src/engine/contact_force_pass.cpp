@@ -66,16 +66,29 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     double* __restrict ofn = out.F_jkr.data();
     double* __restrict ofd = out.F_damp.data();
     std::uint8_t* __restrict obroken = out.broken.data();
+    const double* __restrict px = p.x.data();
+    const double* __restrict py = p.y.data();
+    const double* __restrict pz = p.z.data();
+    const double* __restrict vx = p.vx.data();
+    const double* __restrict vy = p.vy.data();
+    const double* __restrict vz = p.vz.data();
+    const double* __restrict wx = p.wx.data();
+    const double* __restrict wy = p.wy.data();
+    const double* __restrict wz = p.wz.data();
+    const double* __restrict qw = p.qw.data();
+    const double* __restrict qx = p.qx.data();
+    const double* __restrict qy = p.qy.data();
+    const double* __restrict qz = p.qz.data();
     ForcePassSums s;
     for (std::int64_t k = begin; k < end; ++k) {
       const std::int32_t a = ca[k], b = cb[k];
-      const MinimumImage im = image(p, a, b);
+      const MinimumImage im = minimum_image({px[a] - px[b], py[a] - py[b], pz[a] - pz[b]}, image.L, image.inv_L);
       const ContactInput in{im.r,
-                            Vec3{p.vx[a] - p.vx[b], p.vy[a] - p.vy[b], p.vz[a] - p.vz[b]} - Ldot * im.shift,  // MODEL §6.4
-                            {p.wx[a], p.wy[a], p.wz[a]},
-                            {p.wx[b], p.wy[b], p.wz[b]},
-                            {p.qw[a], p.qx[a], p.qy[a], p.qz[a]},
-                            {p.qw[b], p.qx[b], p.qy[b], p.qz[b]}};
+                            Vec3{vx[a] - vx[b], vy[a] - vy[b], vz[a] - vz[b]} - Ldot * im.shift,  // MODEL §6.4
+                            {wx[a], wy[a], wz[a]},
+                            {wx[b], wy[b], wz[b]},
+                            {qw[a], qx[a], qy[a], qz[a]},
+                            {qw[b], qx[b], qy[b], qz[b]}};
       ContactState st{{bax[k], bay[k], baz[k]}, {bbx[k], bby[k], bbz[k]}, phi[k], {npx[k], npy[k], npz[k]}};
       const ContactOutput o = evaluate_contact(k < split ? settled : fresh, in, st);
       od[k] = o.d;
