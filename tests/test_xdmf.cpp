@@ -15,6 +15,7 @@
 #include "io/network_file.hpp"
 #include "io/xdmf_file.hpp"
 #include "test_paths.hpp"
+#include "test_process.hpp"
 
 using namespace dustdem;
 namespace fs = std::filesystem;
@@ -80,21 +81,6 @@ std::string make_run(const std::string& name, const std::vector<HandSnapshot>& s
   fs::create_directories(dir + "/snapshots");
   for (std::size_t k = 0; k < snaps.size(); ++k) write_hand_snapshot(dir + "/snapshots/phi_" + tags[k] + ".h5", snaps[k]);
   return dir;
-}
-
-struct Result {
-  int rc;
-  std::string output;
-};
-
-Result run_dustdem(const std::string& args) {
-  const std::string cmd = dustdem_binary() + " " + args + " 2>&1";
-  std::unique_ptr<FILE, int (*)(FILE*)> pipe(popen(cmd.c_str(), "r"), pclose);
-  std::string out;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), buf.size(), pipe.get())) out += buf.data();
-  const int status = pclose(pipe.release());
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 }  // namespace
