@@ -37,6 +37,16 @@ add_test(NAME test_figures_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures_bad_input.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
                  ${CMAKE_BINARY_DIR}/test_scratch/figures_bad_input)
 
+# tools/ensemble_pool.py on synthetic ensembles with known mean and scatter, and on bad input
+# (issue 13, item 4; needs /usr/bin/python3 with numpy and matplotlib).
+add_test(NAME test_ensemble_pool
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble_pool.sh ${PROJECT_SOURCE_DIR}/tools/ensemble_pool.py
+                 ${CMAKE_BINARY_DIR}/test_scratch/ensemble_pool)
+# tools/ensemble.sh end to end on 2 seeds of a 2^6 aggregate: step limit, resume, keep, signal.
+add_test(NAME test_ensemble
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/ensemble.sh
+                 ${CMAKE_BINARY_DIR}/test_scratch/ensemble)
+
 # run.xdmf read by ParaView (pvbatch) on a tiny run; skipped (exit 77) without paraview,
 # python3-paraview and h5py.
 add_test(NAME test_paraview

@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# tools/ensemble.sh end to end on real tiny runs (issue 13, item 4): 2 seeds × 1 setting of a
+# 2^6 aggregate.
+#   1. stopped by --max-steps: both runs "stopped", with a checkpoint, analysed, and pooled;
+#   2. the same command without --max-steps: both resumed and finished, and the result is the
+#      same, bit for bit, as that of an ensemble run in one go;
+#   3. the same command again: both kept, their files untouched (a kept run without its analysis
+#      is analysed again); a setting dustdem refuses gives FAILED lines and exit 1; other options
+#      into the same setting folder are refused;
+#   4. a longer ensemble sent SIGTERM while it runs: exit 143, both runs checkpointed and not
+#      running; the same command again resumes and finishes both.
+#   bash tests/test_ensemble.sh DUSTDEM_BINARY ENSEMBLE_SH SCRATCH_DIR
+set -euo pipefail
+dustdem=$1 ensemble=$2 scratch=$3
+rm -rf "$scratch" && mkdir -p "$scratch" && cd "$scratch"
+export DUSTDEM_BUILD_DIR
+DUSTDEM_BUILD_DIR=$(dirname "$dustdem")
+failures=0
+fail() { echo "test_ensemble: FAIL: $*" >&2; failures=$((failures + 1)); }
+# ens OUT LOG [MORE OPTIONS]: the ensemble of this test, its output in LOG; returns its exit status.
+ens() {
+  local out=$1 log=$2
+  shift 2
+  bash "$ensemble" -o "$out" --n 64 --seeds "1 2" --setting "base:--cv 1e-4 --kn 0.1 --average-window 20" \
+    --phi-stop 0.03 --jobs 2 --threads 1 "$@" > "$log" 2>&1
+}
+expect() {  # expect LOG PATTERN WHAT
+  grep -qE -- "$2" "$1" || fail "$3: no /$2/ in $1: $(cat "$1")"
+}
+
+# 1. Stopped at the step limit (a run to 0.03 is about 11 000 steps).
+ens ens run1.log --max-steps 3000 || fail "run 1 exited $?: $(tail -3 run1.log)"
+expect run1.log "^stopped +ens/base/seed_1 \(started; stopped at the step limit 3000, phi = 0\.[0-9]+; analysed\)$" "run 1, seed 1"
+expect run1.log "^stopped +ens/base/seed_2 \(started" "run 1, seed 2"
+expect run1.log "2 of 2 run\(s\) in [0-9]+ s: 0 finished \(0 kept, 0 now\), 0 resumed, 2 stopped before phi_stop, 0 failed" "run 1 summary"
+for s in 1 2; do
+  ls ens/base/seed_$s/checkpoints/ckpt_*.h5 > /dev/null 2>&1 || fail "run 1: seed $s has no checkpoint"
+  [ -s ens/base/seed_$s/analysis/series.csv ] || fail "run 1: seed $s not analysed"
+done
+[ -s ens/pooled/base_pooled.csv ] || fail "run 1: not pooled"
+
+# 2. Resumed to the end; the same as the ensemble run in one go.
+ens ens run2.log || fail "run 2 exited $?: $(tail -3 run2.log)"
+expect run2.log "^done +ens/base/seed_1 \(resumed, reached phi_stop = 0.03, analysed\)" "run 2, seed 1"
+expect run2.log "^done +ens/base/seed_2 \(resumed" "run 2, seed 2"
+expect run2.log "2 finished \(0 kept, 2 now\), 2 resumed, 0 stopped before phi_stop, 0 failed" "run 2 summary"
+expect run2.log "ensemble_pool.py: base: 2 seeds" "run 2 pooling"
+ens whole whole.log || fail "the run in one go exited $?: $(tail -3 whole.log)"
+for s in 1 2; do
+  cmp -s ens/base/seed_$s/timeseries.csv whole/base/seed_$s/timeseries.csv ||
+    fail "seed $s: the resumed timeseries.csv differs from the one of a run in one go"
+done
+cmp -s ens/pooled/base_pooled.csv whole/pooled/base_pooled.csv || fail "the pooled CSV of the resumed ensemble differs from the one in one go"
+
+# 3. Kept: nothing of the runs is rewritten.
+sleep 1; touch marker
+ens ens run3.log || fail "run 3 exited $?: $(tail -3 run3.log)"
+expect run3.log "^kept +ens/base/seed_1 " "run 3, seed 1"
+expect run3.log "^kept +ens/base/seed_2 " "run 3, seed 2"
+expect run3.log "2 finished \(2 kept, 0 now\), 0 resumed, 0 stopped before phi_stop, 0 failed" "run 3 summary"
+changed=$(find ens/base/seed_1 ens/base/seed_2 -type f -newer marker | wc -l)
+[ "$changed" -eq 0 ] || fail "run 3 rewrote $changed file(s) of kept runs: $(find ens/base -type f -newer marker)"
+
+# A kept run whose analysis is gone (a signal during it) is analysed again.
+rm -r ens/base/seed_1/analysis
+ens ens run3b.log || fail "run 3b exited $?: $(tail -3 run3b.log)"
+expect run3b.log "^kept +ens/base/seed_1 " "run 3b, seed 1"
+[ -s ens/base/seed_1/analysis/series.csv ] || fail "run 3b: the kept run was not analysed again"
+
+# A setting dustdem refuses: every run FAILED with dustdem's line, the summary counts them, exit 1.
+rc=0
+bash "$ensemble" -o bad --n 64 --seeds "1 2" --setting "neg:--cv 1e-4 --kn -1" --phi-stop 0.03 > bad.log 2>&1 || rc=$?
+[ $rc -eq 1 ] || fail "a refused setting: exit $rc, not 1: $(cat bad.log)"
+expect bad.log "^FAILED +bad/neg/seed_1 \(started, exit [0-9]+\): .*kn" "a refused setting, seed 1"
+expect bad.log "2 of 2 run\(s\) in [0-9]+ s: 0 finished .* 2 failed" "a refused setting, summary"
+
+# Another setting's options into the same folder are refused, not mixed in.
+rc=0
+bash "$ensemble" -o ens --n 64 --seeds "1 2" --setting "base:--cv 2e-4 --kn 0.1" --phi-stop 0.03 > mixed.log 2>&1 || rc=$?
+[ $rc -eq 2 ] && grep -q "ens/base was made with" mixed.log || fail "other options into ens/base: exit $rc: $(cat mixed.log)"
+
+# 4. SIGTERM while running (C_v 1e-5: about 110 000 steps a run, several seconds).
+bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 1e-5 --kn 0.1 --average-window 200" \
+  --phi-stop 0.03 --jobs 2 --threads 1 > sig1.log 2>&1 &
+pid=$!
+# Wait until both runs are logging (dustdem has its signal handlers by then).
+for _ in $(seq 100); do
+  [ -s sig/slow/seed_1/run.log ] && [ -s sig/slow/seed_2/run.log ] && break
+  sleep 0.2
+done
+sleep 1
+kill -TERM $pid
+rc=0; wait $pid || rc=$?
+[ $rc -eq 143 ] || fail "the signalled ensemble exited $rc, not 143: $(cat sig1.log)"
+expect sig1.log "^stopped +sig/slow/seed_1 \(started; signal, checkpoint written\)" "signal, seed 1"
+expect sig1.log "^stopped +sig/slow/seed_2 \(started; signal" "signal, seed 2"
+expect sig1.log "stopped by a signal; run the same command again" "signal message"
+expect sig1.log "2 of 2 run\(s\) in [0-9]+ s: 0 finished \(0 kept, 0 now\), 0 resumed, 2 stopped before phi_stop, 0 failed" "signal summary"
+for s in 1 2; do
+  ls sig/slow/seed_$s/checkpoints/ckpt_*.h5 > /dev/null 2>&1 || fail "signal: seed $s has no checkpoint"
+  ! grep -q "reached phi_stop" sig/slow/seed_$s/run.log || fail "signal: seed $s finished before the signal (make it longer)"
+  "$dustdem" status sig/slow/seed_$s > status_$s.log 2>&1 || true
+  grep -q "^sig/slow/seed_$s: stopped" status_$s.log || fail "signal: seed $s not stopped: $(cat status_$s.log)"
+done
+bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 1e-5 --kn 0.1 --average-window 200" \
+  --phi-stop 0.03 --jobs 2 --threads 1 > sig2.log 2>&1 || fail "the ensemble after the signal exited $?: $(tail -3 sig2.log)"
+expect sig2.log "2 finished \(0 kept, 2 now\), 2 resumed, 0 stopped before phi_stop, 0 failed" "after the signal"
+
+[ $failures -eq 0 ] || { echo "test_ensemble: $failures check(s) failed" >&2; exit 1; }
+echo "test_ensemble: stopped, resumed (identical to a run in one go), kept, refused, signalled and resumed as expected"

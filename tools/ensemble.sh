@@ -1,0 +1,182 @@
+#!/usr/bin/env bash
+# An ensemble of seeds × settings, run, resumed and pooled (issue 13, item 4).
+#   bash tools/ensemble.sh -o OUT --n N --seeds "1 2 3 4" --setting "NAME:COMPRESS OPTIONS" [--setting ...]
+#        [--material ice] [--phi-stop 0.3] [--jobs 2] [--threads 1] [--max-steps 0]
+# e.g. --setting "base:--cv 3e-7 --kn 0.1" --setting "kn001:--cv 3e-7 --kn 0.01".
+# Per seed one aggregate OUT/agg_<material>_<N>_seed<S>.h5; per (setting, seed) one run directory
+# OUT/<setting>/seed_<S>/ (its console output beside it in seed_<S>.out). A run whose run.log says
+# it reached phi_stop is kept; one with a checkpoint is resumed; any other is started afresh.
+# At most --jobs runs at once, each on --threads threads; each run is analysed when it ends.
+# --max-steps is dustdem's: the steps of a run in all (0: none), so a later call without it
+# lifts the limit. SIGTERM or SIGINT is passed on to the runs as SIGTERM (they checkpoint and
+# exit 0); no further run is started, and the script waits for them and exits 143 (130 for
+# SIGINT) without pooling. Re-running the same command
+# goes on where it stopped. At the end: tools/ensemble_pool.py OUT (OUT/pooled/).
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)  # paths given (-o, DUSTDEM_BUILD_DIR) stay the caller's
+me=ensemble.sh
+out="" n="" seeds="" material=ice phi_stop=0.3 jobs=2 threads=1 max_steps=0
+settings=()
+while [ $# -gt 0 ]; do
+  [ $# -ge 2 ] || { echo "$me: option '$1' needs a value" >&2; exit 2; }
+  case "$1" in
+    -o|--output) out=$2 ;; --n) n=$2 ;; --seeds) seeds=$2 ;; --material) material=$2 ;;
+    --setting) settings+=("$2") ;; --phi-stop) phi_stop=$2 ;; --jobs) jobs=$2 ;;
+    --threads) threads=$2 ;; --max-steps) max_steps=$2 ;;
+    *) echo "$me: unknown option '$1'" >&2; exit 2 ;;
+  esac
+  shift 2
+done
+[ -n "$out" ] || { echo "$me: -o OUT is required" >&2; exit 2; }
+[[ $n =~ ^[1-9][0-9]*$ ]] || { echo "$me: --n must be a positive integer, got '$n'" >&2; exit 2; }
+[ -n "${seeds// }" ] || { echo "$me: --seeds is required (e.g. --seeds \"1 2 3 4\")" >&2; exit 2; }
+declare -A seen=()
+for s in $seeds; do
+  [[ $s =~ ^[0-9]+$ ]] || { echo "$me: --seeds: '$s' is not a non-negative integer" >&2; exit 2; }
+  [ -z "${seen[$s]+x}" ] || { echo "$me: --seeds: $s given twice (two runs cannot share seed_$s/)" >&2; exit 2; }
+  seen[$s]=1
+done
+[[ $jobs =~ ^[1-9][0-9]*$ ]] || { echo "$me: --jobs must be a positive integer, got '$jobs'" >&2; exit 2; }
+[[ $threads =~ ^[1-9][0-9]*$ ]] || { echo "$me: --threads must be a positive integer, got '$threads'" >&2; exit 2; }
+[[ $max_steps =~ ^[0-9]+$ ]] || { echo "$me: --max-steps must be a non-negative integer, got '$max_steps'" >&2; exit 2; }
+[ ${#settings[@]} -gt 0 ] || { echo "$me: at least one --setting NAME:OPTIONS is required" >&2; exit 2; }
+declare -A setting_args=()
+names=()
+for s in "${settings[@]}"; do
+  name=${s%%:*} args=${s#*:}
+  [[ $s == *:* && $name =~ ^[A-Za-z0-9_.-]+$ && $name != pooled ]] || {
+    echo "$me: --setting '$s': NAME:OPTIONS with NAME of letters, digits, '_', '.', '-' (and not 'pooled')" >&2; exit 2; }
+  [ -z "${setting_args[$name]+x}" ] || { echo "$me: --setting '$name' given twice" >&2; exit 2; }
+  # The script sets these itself, the same for every run of the ensemble.
+  for word in $args; do
+    case "$word" in -o|--output|--phi-stop|--threads|--max-steps|--material|--force)
+      echo "$me: --setting '$name': $word is set by $me, not per setting" >&2; exit 2 ;; esac
+  done
+  setting_args[$name]=$args
+  names+=("$name")
+done
+build=${DUSTDEM_BUILD_DIR:-$root/build}
+dustdem=$build/dustdem
+[ -x "$dustdem" ] || { echo "$me: $dustdem not built (run bash tools/test.sh or tools/main_job.sh first)" >&2; exit 1; }
+mkdir -p "$out"
+
+# A kept or resumed run must have been made with the same options: each setting folder keeps
+# what it was made with (setting.txt) and a different call into it is refused, never mixed.
+for name in "${names[@]}"; do
+  stamp="n=$n material=$material phi_stop=$phi_stop options=${setting_args[$name]}"
+  mkdir -p "$out/$name"
+  if [ -f "$out/$name/setting.txt" ]; then
+    [ "$(cat "$out/$name/setting.txt")" = "$stamp" ] || {
+      echo "$me: $out/$name was made with '$(cat "$out/$name/setting.txt")', not '$stamp'; use another -o or setting name" >&2; exit 2; }
+  else
+    echo "$stamp" > "$out/$name/setting.txt"
+  fi
+done
+
+declare -A running=()   # pid -> "NAME SEED"
+stop=0
+on_signal() {  # on_signal EXIT_STATUS
+  stop=$1
+  echo "$me: signal received; stopping ${#running[@]} run(s) (SIGTERM: they write a checkpoint and exit)" >&2
+  for pid in "${!running[@]}"; do kill -TERM "$pid" 2>/dev/null || true; done
+}
+trap 'on_signal 143' TERM
+trap 'on_signal 130' INT
+
+# The aggregates, once per seed; written under a temporary name so a cut one is never used.
+for seed in $seeds; do
+  [ $stop -eq 0 ] || break
+  agg=$out/agg_${material}_${n}_seed$seed.h5
+  if [ ! -f "$agg" ]; then
+    "$dustdem" --log-level warn aggregate --n "$n" --seed "$seed" --material "$material" -o "$agg.tmp.h5" --force
+    mv "$agg.tmp.h5" "$agg"
+  fi
+done
+
+finished() { [ -f "$1/run.log" ] && grep -q "reached phi_stop" "$1/run.log"; }
+
+# run_one NAME SEED: one run, in the background. Exit status: 10 kept, 11 started and
+# finished, 12 resumed and finished, 13 started and stopped before phi_stop, 14 resumed and
+# stopped, 1 failed. dustdem runs as its own background child so that the TERM trap can pass
+# the signal on and wait for its checkpoint (a shell waiting on a foreground child runs no trap).
+run_one() {
+  set +e  # this is a subshell of its own: its exit status is the outcome, not an error
+  local name=$1 seed=$2 dir=$out/$1/seed_$2 how child="" rc=0 stopped=0
+  local agg=$out/agg_${material}_${n}_seed$seed.h5
+  # Set before dustdem starts, so that no SIGTERM can end this shell and leave dustdem behind.
+  trap 'stopped=1; [ -z "$child" ] || kill -TERM "$child" 2>/dev/null' TERM
+  [ $stopped -eq 0 ] || { echo "stopped  $dir (signal before it started)"; return 13; }
+  if finished "$dir"; then
+    # A run that finished while its analysis was cut short (a signal) is analysed now.
+    if [ ! -f "$dir/analysis/series.csv" ] && ! "$dustdem" --log-level warn analyze "$dir" >> "$dir.out" 2>&1; then
+      echo "FAILED   $dir (kept; analyze): $(tail -n 1 "$dir.out")"; return 1
+    fi
+    echo "kept     $dir (reached phi_stop before)"; return 10
+  fi
+  # No --log-level warn for compress and resume: run.log gets the console's level, and the
+  # "reached phi_stop" line that marks a finished run is an info line.
+  if [ -n "$(ls "$dir"/checkpoints/ckpt_*.h5 2>/dev/null)" ]; then
+    how=resumed
+    "$dustdem" resume "$dir" --threads "$threads" --max-steps "$max_steps" >> "$dir.out" 2>&1 &
+  else
+    how=started
+    # shellcheck disable=SC2086  # the setting's options are words by design
+    "$dustdem" compress "$agg" -o "$dir" --material "$material" ${setting_args[$name]} --phi-stop "$phi_stop" \
+      --threads "$threads" --max-steps "$max_steps" --force > "$dir.out" 2>&1 &
+  fi
+  child=$!
+  [ $stopped -eq 0 ] || kill -TERM "$child" 2>/dev/null  # a signal before $child was known
+  while :; do
+    rc=0; wait $child || rc=$?
+    kill -0 $child 2>/dev/null || break  # a trap ended the wait, not the run: wait again
+  done
+  if [ $rc -ne 0 ]; then echo "FAILED   $dir ($how, exit $rc): $(tail -n 1 "$dir.out")"; return 1; fi
+  if [ $stopped -eq 1 ]; then echo "stopped  $dir ($how; signal, checkpoint written)"; return $([ $how = started ] && echo 13 || echo 14); fi
+  if ! "$dustdem" --log-level warn analyze "$dir" >> "$dir.out" 2>&1; then
+    echo "FAILED   $dir (analyze): $(tail -n 1 "$dir.out")"; return 1
+  fi
+  if finished "$dir"; then
+    echo "done     $dir ($how, reached phi_stop = $phi_stop, analysed)"; return $([ $how = started ] && echo 11 || echo 12)
+  fi
+  local limit
+  limit=$(sed -n 's/.*\(stopped at the step limit [0-9]*\) (\(phi = [0-9.]*\)).*/\1, \2/p' "$dir/run.log" | tail -n 1)
+  echo "stopped  $dir ($how; ${limit:-stopped before phi_stop}; analysed)"
+  return $([ $how = started ] && echo 13 || echo 14)
+}
+
+declare -A counts=([10]=0 [11]=0 [12]=0 [13]=0 [14]=0 [1]=0)
+
+# reap: wait for one run to end and count it.
+reap() {
+  local pid="" rc=0
+  wait -n -p pid || rc=$?
+  [ -n "$pid" ] || return 0  # the wait was ended by a signal; the trap did the rest
+  # A signal that ends the wait leaves bash's `wait -n -p` naming a job that still runs, with
+  # status 128 + signal: not its end (a job that did end is gone, and kill -0 fails).
+  if [ $rc -gt 128 ] && kill -0 "$pid" 2>/dev/null; then return 0; fi
+  unset "running[$pid]"
+  [ -n "${counts[$rc]+x}" ] || rc=1
+  counts[$rc]=$((counts[$rc] + 1))
+}
+
+start=$(date +%s)
+total=0
+for name in "${names[@]}"; do
+  for seed in $seeds; do
+    while [ ${#running[@]} -ge "$jobs" ]; do reap; done
+    [ $stop -eq 0 ] || break 2
+    run_one "$name" "$seed" &
+    running[$!]="$name $seed"
+    [ $stop -eq 0 ] || kill -TERM $! 2>/dev/null || true  # a signal between the start and the line above
+    total=$((total + 1))
+  done
+done
+while [ ${#running[@]} -gt 0 ]; do reap; done
+
+fin=$((counts[10] + counts[11] + counts[12]))
+planned=$(( ${#names[@]} * $(echo $seeds | wc -w) ))
+echo "== $me: $total of $planned run(s) in $(( $(date +%s) - start )) s: $fin finished (${counts[10]} kept, $((counts[11] + counts[12])) now)," \
+     "$((counts[12] + counts[14])) resumed, $((counts[13] + counts[14])) stopped before phi_stop, ${counts[1]} failed"
+[ $stop -eq 0 ] || { echo "$me: stopped by a signal; run the same command again to go on" >&2; exit $stop; }
+/usr/bin/python3 "$root/tools/ensemble_pool.py" "$out"
+[ "${counts[1]}" -eq 0 ] || exit 1
