@@ -211,6 +211,7 @@ def pool_setting(name, setting_dir, out, points):
     write_csv(os.path.join(out, name + "_snapshots_pooled.csv"),
               ["phi", "n", SNAPSHOT_QUANTITY + "_mean", SNAPSHOT_QUANTITY + "_se"], [snap_phi, snap_n, snap_mean, snap_se])
 
+    fewer = np.flatnonzero(columns[1] < len(seeds))
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
     for ax, (q, label, log_y) in zip(axes.flat, QUANTITIES):
         mean, se = pooled[q]
@@ -224,6 +225,8 @@ def pool_setting(name, setting_dir, out, points):
             ax.set_yscale("log")
         ax.fill_between(grid, lower, upper, color="k", alpha=0.25, lw=0, label="±1 s.e.")
         ax.plot(grid, mean, "k-", lw=1.6, label="mean of %d seeds" % len(seeds))
+        if len(fewer):  # beyond here some seed has stopped: the mean is over fewer seeds
+            ax.axvline(grid[fewer[0]], color="0.5", ls=":", lw=1, label="fewer seeds beyond (n in the CSV)")
         ax.set_xscale("log")
         ax.set_xlabel("filling factor phi")
         ax.set_ylabel(label)
