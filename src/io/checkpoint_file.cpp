@@ -8,29 +8,12 @@
 #include <fmt/format.h>
 
 #include "io/atomic_write.hpp"
+#include "io/fnv1a.hpp"
 #include "io/h5.hpp"
 
 namespace dustdem {
 
 namespace {
-
-class Fnv1a {
- public:
-  void add(const void* data, std::size_t bytes) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    for (std::size_t k = 0; k < bytes; ++k) { h_ ^= p[k]; h_ *= 0x100000001b3ull; }
-  }
-  template <class T>
-  void add(const std::vector<T>& v) { add(v.data(), v.size() * sizeof(T)); }
-  std::int64_t value() const {
-    std::int64_t stored;
-    std::memcpy(&stored, &h_, sizeof stored);
-    return stored;
-  }
-
- private:
-  std::uint64_t h_ = 0xcbf29ce484222325ull;
-};
 
 std::string path_in(std::string_view group, std::string_view name) { return fmt::format("{}/{}", group, name); }
 
