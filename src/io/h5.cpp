@@ -1,8 +1,14 @@
 #include "io/h5.hpp"
 
+#include <unistd.h>
+
+#include <exception>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
+
+#include "io/posix_file.hpp"
 
 namespace dustdem::h5 {
 
@@ -26,13 +32,24 @@ void File::fail(const std::string& what) const { throw std::runtime_error(fmt::f
 
 File File::create(const std::string& path) {
   quiet_errors();
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, H5P_DEFAULT);
-  if (id < 0) throw std::runtime_error(fmt::format("{}: cannot create HDF5 file (exists or directory not writable)", path));
-  return File(path, Handle(id, H5Fclose));
+  if (::access(path.c_str(), F_OK) == 0) throw std::runtime_error(fmt::format("{}: cannot create HDF5 file (it exists)", path));
+  // Built in memory (core driver, no backing store) and written out by save() with plain
+  // POSIX writes: a full disk is then one error naming the path and errno, and HDF5 never
+  // holds a half-written file that its exit handler would try (and fail) to flush.
+  Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  if (fapl.id() < 0 || H5Pset_fapl_core(fapl.id(), 1 << 20, 0) < 0)
+    throw std::runtime_error(fmt::format("{}: cannot set up an in-memory HDF5 file", path));
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id());
+  if (id < 0) throw std::runtime_error(fmt::format("{}: cannot create HDF5 file", path));
+  File f(path, Handle(id, H5Fclose));
+  f.in_memory_ = true;
+  f.unsaved_ = true;
+  return f;
 }
 
 File File::open_read(const std::string& path) {
   quiet_errors();
+  refuse_if_unavailable(path);
   if (H5Fis_hdf5(path.c_str()) <= 0)
     throw std::runtime_error(fmt::format("{}: not a readable HDF5 file (missing, truncated or another format)", path));
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -40,11 +57,32 @@ File File::open_read(const std::string& path) {
   return File(path, Handle(id, H5Fclose));
 }
 
-void File::flush() const {
-  if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) fail("flush failed");
+File::~File() {
+  // A file that the caller never save()d (test fixtures) is still written; a writer that
+  // failed half way (an exception in flight) leaves nothing behind.
+  if (unsaved_ && std::uncaught_exceptions() == 0) {
+    try {
+      save();
+    } catch (const std::exception&) {
+    }
+  }
+}
+
+void File::flush() const { save(); }
+
+void File::save() const {
+  if (!in_memory_) return;
+  if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) fail("cannot finish the in-memory HDF5 image");
+  const ssize_t size = H5Fget_file_image(id(), nullptr, 0);
+  if (size < 0) fail("cannot get the HDF5 file image");
+  std::vector<char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(id(), image.data(), image.size()) < 0) fail("cannot get the HDF5 file image");
+  write_file_bytes(path_, image);
+  unsaved_ = false;
 }
 
 void File::create_group(const std::string& name) const {
+  unsaved_ = in_memory_;
   const hid_t g = H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
   if (g < 0) fail(fmt::format("cannot create group '{}'", name));
   H5Gclose(g);
@@ -76,6 +114,47 @@ void write_raw(const File& f, const std::string& name, hid_t type, const void* d
     throw std::runtime_error(fmt::format("{}: cannot write dataset '{}'", f.path(), name));
 }
 
+std::string type_name(hid_t type) {
+  const std::size_t bits = 8 * H5Tget_size(type);
+  switch (H5Tget_class(type)) {
+    case H5T_INTEGER: return fmt::format("{}-bit integer", bits);
+    case H5T_FLOAT: return fmt::format("{}-bit float", bits);
+    case H5T_STRING: return "string";
+    case H5T_COMPOUND: return "compound";
+    default: return fmt::format("{}-bit non-numeric type", bits);
+  }
+}
+
+// Integers must be stored as integers and reals as reals: HDF5 would convert a float64 bond
+// list to int64 silently (truncating), which hides a foreign or hand-made file.
+template <class T>
+void check_stored_type(const File& f, const std::string& name, hid_t set) {
+  Handle type(H5Dget_type(set), H5Tclose);
+  const H5T_class_t cls = H5Tget_class(type.id());
+  constexpr bool want_int = std::is_integral_v<T>;
+  if ((want_int && cls != H5T_INTEGER) || (!want_int && cls != H5T_FLOAT))
+    throw std::runtime_error(fmt::format("{}: dataset '{}' is stored as {}, expected {}", f.path(), name, type_name(type.id()),
+                                         want_int ? "an integer type" : "a float type"));
+}
+
+// A dataset cannot hold more bytes than the file (times the best ratio of a compression
+// filter, if it has one): checked before allocating, so a corrupt shape is one clear line
+// rather than std::bad_alloc or an allocation of terabytes.
+void check_declared_size(const File& f, const std::string& name, hid_t set, hsize_t rows, std::size_t cols) {
+  hsize_t file_bytes = 0;
+  if (H5Fget_filesize(f.id(), &file_bytes) < 0) throw std::runtime_error(fmt::format("{}: cannot get the file size", f.path()));
+  Handle type(H5Dget_type(set), H5Tclose);
+  const double elem = static_cast<double>(H5Tget_size(type.id()));
+  Handle plist(H5Dget_create_plist(set), H5Pclose);
+  const bool filtered = plist.id() >= 0 && H5Pget_nfilters(plist.id()) > 0;
+  const double ratio = filtered ? 1100.0 : 1.0;  // deflate cannot beat ~1032:1
+  const double declared = static_cast<double>(rows) * static_cast<double>(cols) * elem;
+  if (declared > ratio * static_cast<double>(file_bytes) + 64.0)
+    throw std::runtime_error(fmt::format("{}: dataset '{}' declares {} x {} values ({:.3g} bytes) but the file has only {} bytes "
+                                         "(corrupt or truncated file)",
+                                         f.path(), name, rows, cols, declared, file_bytes));
+}
+
 template <class T>
 std::vector<T> read_raw(const File& f, const std::string& name, hid_t type, std::size_t cols, std::size_t* rows_out) {
   if (H5Lexists(f.id(), name.c_str(), H5P_DEFAULT) <= 0) throw std::runtime_error(fmt::format("{}: missing dataset '{}'", f.path(), name));
@@ -89,6 +168,8 @@ std::vector<T> read_raw(const File& f, const std::string& name, hid_t type, std:
   const std::size_t got_cols = rank == 2 ? dims[1] : 1;
   if (got_cols != cols)
     throw std::runtime_error(fmt::format("{}: dataset '{}' has {} columns, expected {}", f.path(), name, got_cols, cols));
+  check_stored_type<T>(f, name, set.id());
+  check_declared_size(f, name, set.id(), dims[0], got_cols);
   std::vector<T> out(dims[0] * got_cols);
   if (!out.empty() && H5Dread(set.id(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, out.data()) < 0)
     throw std::runtime_error(fmt::format("{}: cannot read dataset '{}' (truncated or corrupt file)", f.path(), name));
@@ -121,10 +202,23 @@ Handle open_attr(const File& f, const std::string& key, const std::string& on) {
 }  // namespace
 
 void File::write(const std::string& name, const std::vector<double>& data, std::size_t cols) const {
+  unsaved_ = in_memory_;
   write_raw(*this, name, H5T_NATIVE_DOUBLE, data.data(), data.size() / cols, cols);
 }
 void File::write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const {
+  unsaved_ = in_memory_;
   write_raw(*this, name, H5T_NATIVE_INT64, data.data(), data.size() / cols, cols);
+}
+std::size_t File::rows(const std::string& name) const {
+  if (H5Lexists(id(), name.c_str(), H5P_DEFAULT) <= 0) fail(fmt::format("missing dataset '{}'", name));
+  Handle set(H5Dopen2(id(), name.c_str(), H5P_DEFAULT), H5Dclose);
+  if (set.id() < 0) fail(fmt::format("cannot open dataset '{}'", name));
+  Handle space(H5Dget_space(set.id()), H5Sclose);
+  hsize_t dims[2] = {0, 1};
+  const int rank = H5Sget_simple_extent_ndims(space.id());
+  if (rank < 1 || rank > 2 || H5Sget_simple_extent_dims(space.id(), dims, nullptr) < 0)
+    fail(fmt::format("dataset '{}' has rank {}, expected 1 or 2", name, rank));
+  return static_cast<std::size_t>(dims[0]);
 }
 std::vector<double> File::read_doubles(const std::string& name, std::size_t cols, std::size_t* rows) const {
   return read_raw<double>(*this, name, H5T_NATIVE_DOUBLE, cols, rows);
@@ -133,9 +227,14 @@ std::vector<std::int64_t> File::read_int64s(const std::string& name, std::size_t
   return read_raw<std::int64_t>(*this, name, H5T_NATIVE_INT64, cols, rows);
 }
 
-void File::set(const std::string& key, double v, const std::string& on) const { set_attr(*this, key, on, H5T_NATIVE_DOUBLE, &v); }
-void File::set(const std::string& key, std::int64_t v, const std::string& on) const { set_attr(*this, key, on, H5T_NATIVE_INT64, &v); }
+void File::set(const std::string& key, double v, const std::string& on) const {
+  unsaved_ = in_memory_;
+  set_attr(*this, key, on, H5T_NATIVE_DOUBLE, &v); }
+void File::set(const std::string& key, std::int64_t v, const std::string& on) const {
+  unsaved_ = in_memory_;
+  set_attr(*this, key, on, H5T_NATIVE_INT64, &v); }
 void File::set(const std::string& key, const std::string& v, const std::string& on) const {
+  unsaved_ = in_memory_;
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
   H5Tset_size(type.id(), v.size() + 1);
   set_attr(*this, key, on, type.id(), v.c_str());

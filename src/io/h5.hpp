@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "io/posix_file.hpp"
+
 namespace dustdem::h5 {
 
 class Handle {
@@ -28,10 +30,24 @@ class Handle {
 // A file opened for reading, or created for writing. `where` is used in error messages.
 class File {
  public:
-  static File create(const std::string& path);  // fails if the file exists
+  // Fails if the file exists. The file is built in memory and written to `path` by save()
+  // (or flush(), the same), or by the destructor if never saved and no exception is in flight.
+  static File create(const std::string& path);
+  // Throws FileUnavailable when the file cannot be opened at all or another program holds it
+  // locked, std::runtime_error when it is not a readable HDF5 file.
   static File open_read(const std::string& path);
+  File(File&& o) noexcept
+      : path_(std::move(o.path_)), file_(std::move(o.file_)), in_memory_(o.in_memory_), unsaved_(o.unsaved_) {
+    o.unsaved_ = false;
+  }
+  File& operator=(File&&) = delete;
+  File(const File&) = delete;
+  ~File();
   const std::string& path() const { return path_; }
   hid_t id() const { return file_.id(); }
+  // Writes the whole file to `path` with plain POSIX writes; a failure (ENOSPC, EIO) throws
+  // std::runtime_error naming the path and the errno text.
+  void save() const;
   void flush() const;
 
   // Groups ("a/b" paths are created one level at a time by the caller).
@@ -42,6 +58,8 @@ class File {
   void write(const std::string& name, const std::vector<double>& data, std::size_t cols) const;
   void write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const;
   // Reads a 2-D (or, with cols = 1, 1-D) dataset; checks the column count.
+  // The first dimension of a dataset, without reading it (to check it before allocating).
+  std::size_t rows(const std::string& name) const;
   std::vector<double> read_doubles(const std::string& name, std::size_t cols, std::size_t* rows = nullptr) const;
   std::vector<std::int64_t> read_int64s(const std::string& name, std::size_t cols, std::size_t* rows = nullptr) const;
 
@@ -59,6 +77,8 @@ class File {
   [[noreturn]] void fail(const std::string& what) const;
   std::string path_;
   Handle file_;
+  bool in_memory_ = false;
+  mutable bool unsaved_ = false;
 };
 
 // Silences HDF5's own error printing once per process (we report errors ourselves).
