@@ -1,6 +1,8 @@
 #include "io/aggregate_file.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -62,27 +64,46 @@ AggregateFile read_aggregate_file(const std::string& path) {
   a.generator = f.get_string("generator");
   a.seed = static_cast<std::uint64_t>(f.get_int("seed"));
   a.radius = f.get_double("radius");
-  std::size_t rows = 0;
-  const auto pos = f.read_doubles("positions", 3, &rows);
   const auto n = f.get_int("n");
+  // Shapes are checked against n before anything is allocated (h5.cpp also bounds every
+  // dataset by the file size).
+  if (n < 1) throw std::runtime_error(fmt::format("{}: attribute 'n' = {} is not a particle count", path, n));
+  const std::size_t rows = f.rows("positions");
   if (static_cast<std::int64_t>(rows) != n)
     throw std::runtime_error(fmt::format("{}: field 'positions' has {} rows but attribute n = {}", path, rows, n));
+  // Equal spheres that do not overlap touch at most 12 others: at most 6 n bonds.
+  const std::size_t nb = f.rows("bonds");
+  if (nb > 6 * rows)
+    throw std::runtime_error(fmt::format("{}: field 'bonds' has {} rows, more than 6 n = {} touching pairs of {} spheres", path, nb,
+                                         6 * rows, rows));
+  const auto pos = f.read_doubles("positions", 3);
   a.positions.resize(rows);
   for (std::size_t k = 0; k < rows; ++k) {
     a.positions[k] = {pos[3 * k], pos[3 * k + 1], pos[3 * k + 2]};
     if (!std::isfinite(pos[3 * k]) || !std::isfinite(pos[3 * k + 1]) || !std::isfinite(pos[3 * k + 2]))
       throw std::runtime_error(fmt::format("{}: field 'positions' row {} is not finite", path, k));
   }
-  std::size_t nb = 0;
-  const auto bonds = f.read_int64s("bonds", 2, &nb);
+  const auto bonds = f.read_int64s("bonds", 2);
+  // Each pair once: a repeated or reversed row would become a second contact between the same
+  // two particles (256 contacts for 255 pairs).
+  std::map<std::pair<std::int64_t, std::int64_t>, std::size_t> first_row;
   for (std::size_t k = 0; k < nb; ++k) {
     const Bond b{bonds[2 * k], bonds[2 * k + 1]};
     if (b.i < 0 || b.j < 0 || b.i >= n || b.j >= n || b.i == b.j)
       throw std::runtime_error(fmt::format("{}: field 'bonds' row {} = ({}, {}) is not a pair of particle ids", path, k, b.i, b.j));
+    const auto [it, fresh] = first_row.emplace(std::minmax(b.i, b.j), k);
+    if (!fresh) {
+      const std::int64_t pi = bonds[2 * it->second], pj = bonds[2 * it->second + 1];
+      throw std::runtime_error(fmt::format("{}: field 'bonds' rows {} = ({}, {}) and {} = ({}, {}) join the same two particles{}", path,
+                                           it->second, pi, pj, k, b.i, b.j, pi == b.i ? "" : " (reversed)"));
+    }
     a.bonds.push_back(b);
   }
   a.history_n = f.read_doubles("history_n", 1);
   a.history_rg = f.read_doubles("history_rg", 1);
+  if (a.history_n.size() != a.history_rg.size())
+    throw std::runtime_error(fmt::format("{}: field 'history_rg' has {} rows but 'history_n' has {}", path, a.history_rg.size(),
+                                         a.history_n.size()));
   out.material.name = f.get_string("material_name");
   out.material.radius = a.radius;
   out.material.surface_energy = f.get_double("gamma");
