@@ -1,10 +1,14 @@
 #pragma once
-// Snapshots (HDF5), schema "dustdem-snapshot" version 1, with an XDMF file beside each so
+// Snapshots (HDF5), schema "dustdem-snapshot" version 2, with an XDMF file beside each so
 // ParaView opens the particles with their radius:
 //   /particles/{id [N], position, velocity, angular_velocity [N,3], radius [N]}
 //   /contacts/{ids [Nc,2], x, F_jkr, F_damp, d, phi_twist [Nc], xi, zeta [Nc,3]}
 //   root attributes: format, schema_version, step, t, t_tc, L, phi, n, n_contacts, r1, Fc,
-//   delta0, c0, material_name, program_version.
+//   delta0, c0, E_kin_box, E_kin_peculiar, material_name, program_version, and (version 2)
+//   checksum: FNV-1a over every dataset (in the order of kSets in snapshot_file.cpp) and the
+//   numeric attributes t, t_tc, L, phi, r1, Fc, delta0, c0, E_kin_box, E_kin_peculiar, step, n;
+//   and a checksum attribute on each dataset of kSets (FNV-1a of its bytes), which names it.
+// Version 1 files (no checksum) are still read, with a warning: users have such files.
 #include <string>
 #include <vector>
 
@@ -12,7 +16,8 @@
 
 namespace dustdem {
 
-inline constexpr std::int64_t kSnapshotSchemaVersion = 1;
+// 2: a checksum attribute over every dataset and the numeric attributes.
+inline constexpr std::int64_t kSnapshotSchemaVersion = 2;
 
 // A snapshot's content as plain data (the engine fills it, analysis reads it back).
 struct SnapshotData {
@@ -31,7 +36,8 @@ void write_snapshot(const std::string& path, const SnapshotData& s);
 // The XDMF companion of an HDF5 snapshot (path ends in .h5 → .xdmf).
 void write_snapshot_xdmf(const std::string& h5_path, std::size_t n);
 
-// Reads what analysis needs (not phi_twist, xi, zeta, the energies or the names).
+// Reads every dataset, verifies the checksum (version 2) and every shape, id and value that
+// analysis relies on; throws std::runtime_error naming the file, dataset, row and value.
 SnapshotData read_snapshot(const std::string& path);
 
 }  // namespace dustdem
