@@ -15,6 +15,7 @@
 #include "analysis/kinetic_pressure.hpp"
 #include "analysis/snapshot_structure.hpp"
 #include "io/atomic_write.hpp"
+#include "io/posix_file.hpp"
 #include "io/snapshot_file.hpp"
 #include "run/run_config.hpp"
 
@@ -85,15 +86,12 @@ Table read_csv(const std::string& path, bool& unfinished_last_line) {
 
 void write_csv(const std::string& path, const std::string& header, const std::vector<std::vector<double>>& rows,
                std::vector<std::string>& written) {
-  write_atomically(path, true, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << header << "\n";
-    for (const auto& r : rows) {
-      for (std::size_t k = 0; k < r.size(); ++k) out << (k ? "," : "") << fmt::format("{:.10g}", r[k]);
-      out << "\n";
-    }
-    if (!out) throw std::runtime_error(path + ": write failed");
-  });
+  std::string text = header + "\n";
+  for (const auto& r : rows) {
+    for (std::size_t k = 0; k < r.size(); ++k) text += fmt::format("{}{:.10g}", k ? "," : "", r[k]);
+    text += "\n";
+  }
+  write_atomically(path, true, [&](const std::string& tmp) { write_text_file(tmp, text); });
   written.push_back(path);
 }
 
@@ -123,7 +121,7 @@ void write_analysis(const fs::path& dir, const Material& m, const fs::path& out,
       if (e.path().extension() == ".h5" && e.path().filename().string().rfind("phi_", 0) == 0) snaps.push_back(e.path());
   std::sort(snaps.begin(), snaps.end());
   std::vector<std::vector<double>> stats;
-  for (const auto& path : snaps) {
+  for (const auto& path : snaps) try {
     const SnapshotData s = read_snapshot(path.string());
     const std::string tag = path.stem().string();  // phi_0.100
     std::vector<double> all, pos;
@@ -162,6 +160,8 @@ void write_analysis(const fs::path& dir, const Material& m, const fs::path& out,
     } catch (const std::invalid_argument& e) {  // a contact naming no particle, or coincident centres
       throw std::runtime_error(fmt::format("{}: {}", path.string(), e.what()));
     }
+  } catch (const std::invalid_argument& e) {  // a force histogram out of bounds
+    throw std::runtime_error(fmt::format("{}: {}", path.string(), e.what()));
   }
   write_csv((out / "snapshot_stats.csv").string(),
             "phi,n_contacts,Z,F_mean_Fc,F_mean_pos_Fc,n_pos,force_free_fraction,F_mean_bearing_Fc,max_abs_F_Fc,dead_end_fraction,"

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 namespace dustdem::analysis {
 
@@ -20,6 +23,17 @@ std::vector<CumulativePoint> cumulative_distribution(std::vector<double> forces)
 
 std::vector<HistogramBin> differential_distribution(const std::vector<double>& forces, double delta) {
   if (forces.empty()) return {};
+  if (!(delta > 0)) throw std::invalid_argument(fmt::format("force histogram: bin width {} is not positive", delta));
+  // The bin count follows from the force range, so it is bounded before anything is
+  // allocated: one corrupt or blown-up force of 1e5 F_c would otherwise ask for 1e8 bins.
+  const auto [fmin, fmax] = std::minmax_element(forces.begin(), forces.end());
+  for (std::size_t k = 0; k < forces.size(); ++k)
+    if (!std::isfinite(forces[k])) throw std::invalid_argument(fmt::format("force histogram: force {} = {} is not finite", k, forces[k]));
+  const double span = std::floor(*fmax / delta + 0.5) - std::floor(*fmin / delta + 0.5) + 1;
+  if (span > static_cast<double>(kMaxHistogramBins))
+    throw std::invalid_argument(fmt::format("force histogram: forces from {:.6g} to {:.6g} F_c in bins of {} F_c need {:.4g} bins, more "
+                                            "than the {} allowed (a force this large means a corrupt snapshot or a run that blew up)",
+                                            *fmin, *fmax, delta, span, kMaxHistogramBins));
   std::vector<std::int64_t> bin(forces.size());
   for (std::size_t k = 0; k < forces.size(); ++k) bin[k] = static_cast<std::int64_t>(std::floor(forces[k] / delta + 0.5));
   const auto [lo, hi] = std::minmax_element(bin.begin(), bin.end());

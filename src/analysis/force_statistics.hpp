@@ -18,6 +18,9 @@ struct HistogramBin {
   double centre, p;
   std::int64_t count;
 };
+// Throws std::invalid_argument for a non-finite force, or when the range would need more than
+// kMaxHistogramBins bins (forces of ±500 F_c at Δ = 0.001 still fit).
+inline constexpr std::int64_t kMaxHistogramBins = std::int64_t{1} << 20;
 std::vector<HistogramBin> differential_distribution(const std::vector<double>& forces, double delta);
 
 struct ForceSummary {
