@@ -1,6 +1,10 @@
 #include "io/run_directory.hpp"
 
+#include <signal.h>
+#include <sys/types.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -8,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "io/atomic_write.hpp"
+#include "io/posix_file.hpp"
 
 namespace dustdem {
 
@@ -40,11 +45,7 @@ void RunDirectory::create_layout() const {
 }
 
 void RunDirectory::write_config(const std::string& json) const {
-  write_atomically(config_path(), true, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    out << json;
-    if (!out) throw std::runtime_error(fmt::format("{}: write failed", config_path()));
-  });
+  write_atomically(config_path(), true, [&](const std::string& tmp) { write_text_file(tmp, json); });
 }
 
 std::vector<std::string> RunDirectory::checkpoints_newest_first() const {
@@ -68,6 +69,24 @@ std::vector<std::string> RunDirectory::checkpoints_newest_first() const {
 void RunDirectory::keep_newest_checkpoints(std::size_t count) const {
   const auto all = checkpoints_newest_first();
   for (std::size_t k = count; k < all.size(); ++k) fs::remove(all[k]);
+}
+
+std::vector<std::string> RunDirectory::remove_stale_temporaries() const {
+  std::vector<std::string> removed;
+  const fs::path dir = fs::path(path_) / "checkpoints";
+  if (!fs::is_directory(dir)) return removed;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    const std::size_t tmp = name.rfind(".tmp.");
+    if (name.rfind(".ckpt_", 0) != 0 || tmp == std::string::npos) continue;  // atomic_write's naming
+    const std::string pid_text = name.substr(tmp + 5);
+    if (pid_text.empty() || pid_text.find_first_not_of("0123456789") != std::string::npos || pid_text.size() > 9) continue;
+    const auto pid = static_cast<pid_t>(std::stol(pid_text));
+    if (pid <= 0 || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge (EPERM)
+    std::error_code ec;
+    if (fs::remove(e.path(), ec)) removed.push_back(e.path().string());
+  }
+  return removed;
 }
 
 std::string RunDirectory::set_aside(const std::string& checkpoint) const {

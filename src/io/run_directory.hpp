@@ -33,6 +33,9 @@ class RunDirectory {
   std::vector<std::string> checkpoints_newest_first() const;
   // Deletes all but the newest `count` checkpoints.
   void keep_newest_checkpoints(std::size_t count) const;
+  // Removes checkpoints/.ckpt_<step>.h5.tmp.<pid> files whose writer process is gone (a crash
+  // or kill during a checkpoint); returns their paths. A live writer's temporary is kept.
+  std::vector<std::string> remove_stale_temporaries() const;
   // Renames an unusable checkpoint to <name>.corrupt (never deleted); returns the new name.
   std::string set_aside(const std::string& checkpoint) const;
 

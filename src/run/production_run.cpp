@@ -16,6 +16,7 @@
 
 #include "io/aggregate_file.hpp"
 #include "io/checkpoint_file.hpp"
+#include "io/posix_file.hpp"
 #include "io/run_directory.hpp"
 #include "io/run_log.hpp"
 #include "io/snapshot_file.hpp"
@@ -199,6 +200,8 @@ RunOutcome start_run(const RunConfig& config, bool force) {
 
 RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
   const RunDirectory dir(run_dir);
+  for (const auto& stale : dir.remove_stale_temporaries())
+    spdlog::info("removed {}: a temporary checkpoint left by a writer that is gone", stale);
   const auto candidates = dir.checkpoints_newest_first();
   if (candidates.empty()) throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
   std::optional<CheckpointData> data;
@@ -210,6 +213,8 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
       break;
     } catch (const CheckpointSchemaError&) {
       throw;  // a valid checkpoint of another version: refuse, and leave it where it is
+    } catch (const FileUnavailable&) {
+      throw;  // in use by another program, or no permission: not corrupt, leave it where it is
     } catch (const std::exception& e) {
       // Set aside (never deleted) so that "keep the last two" counts only usable checkpoints.
       const std::string aside = dir.set_aside(path);
