@@ -2,12 +2,20 @@
 // every error becomes one line on stderr and a non-zero exit.
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <new>
 #include <string>
 
 #include <spdlog/spdlog.h>
 
 #include "app/commands.hpp"
 #include "dustdem_version.hpp"
+
+namespace {
+std::string subcommand_name(const CLI::App& app) {
+  const auto subs = app.get_subcommands();
+  return subs.empty() ? std::string("(no subcommand)") : subs.front()->get_name();
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"dustdem: DEM compression of porous dust aggregates"};
@@ -31,6 +39,10 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
+  } catch (const std::bad_alloc&) {
+    spdlog::error("dustdem {}: out of memory (std::bad_alloc): the input asks for more memory than this machine has, or is corrupt",
+                  subcommand_name(app));
+    return 1;
   } catch (const std::exception& e) {
     spdlog::error("{}", e.what());
     return 1;

@@ -1,17 +1,33 @@
 #include "io/run_log.hpp"
 
 #include <algorithm>
+#include <stdexcept>
 
+#include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
 namespace dustdem {
 
 RunLog::RunLog(const std::string& path) : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, false)) {
-  spdlog::default_logger()->sinks().push_back(sink_);
+  auto logger = spdlog::default_logger();
+  logger->sinks().push_back(sink_);
+  // Every line reaches the disk at once (they are rare: progress every 30 s), so a full disk
+  // shows at the line that failed. spdlog would print such a failure to stderr and go on; a
+  // run that cannot keep its log stops instead, with the path and the errno text. The file
+  // sink is switched off first, so that the error can itself be logged (to stderr).
+  logger->flush_on(spdlog::level::trace);
+  std::weak_ptr<spdlog::sinks::basic_file_sink_mt> weak = sink_;
+  logger->set_error_handler([weak, path](const std::string& msg) {
+    if (auto s = weak.lock()) s->set_level(spdlog::level::off);
+    throw std::runtime_error(fmt::format("{}: log write failed ({})", path, msg));
+  });
 }
 
 RunLog::~RunLog() {
-  auto& sinks = spdlog::default_logger()->sinks();
+  auto logger = spdlog::default_logger();
+  logger->set_error_handler(nullptr);
+  logger->flush_on(spdlog::level::off);
+  auto& sinks = logger->sinks();
   sinks.erase(std::remove(sinks.begin(), sinks.end(), sink_), sinks.end());
 }
 

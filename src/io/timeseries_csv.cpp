@@ -2,6 +2,8 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <stdexcept>
 
@@ -11,12 +13,12 @@ namespace dustdem {
 
 TimeSeriesCsv TimeSeriesCsv::create(const std::string& path, const std::vector<std::string>& columns) {
   std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error(fmt::format("{}: cannot create", path));
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot create: {}", path, std::strerror(errno)));
   std::string header;
   for (const auto& c : columns) header += (header.empty() ? "" : ",") + c;
-  std::fputs((header + "\n").c_str(), f);
-  std::fflush(f);
-  return TimeSeriesCsv(path, f);
+  TimeSeriesCsv csv(path, f);
+  csv.put(header + "\n");
+  return csv;
 }
 
 TimeSeriesCsv TimeSeriesCsv::reopen(const std::string& path, std::int64_t keep_bytes) {
@@ -26,7 +28,7 @@ TimeSeriesCsv TimeSeriesCsv::reopen(const std::string& path, std::int64_t keep_b
     throw std::runtime_error(fmt::format("{}: shorter than the {} bytes the checkpoint recorded", path, keep_bytes));
   std::filesystem::resize_file(path, static_cast<std::uintmax_t>(keep_bytes));
   std::FILE* f = std::fopen(path.c_str(), "a");
-  if (!f) throw std::runtime_error(fmt::format("{}: cannot open for appending", path));
+  if (!f) throw std::runtime_error(fmt::format("{}: cannot open for appending: {}", path, std::strerror(errno)));
   return TimeSeriesCsv(path, f);
 }
 
@@ -38,13 +40,22 @@ void TimeSeriesCsv::append(const std::vector<double>& values) {
   std::string line;
   for (double v : values) line += fmt::format("{}{:.17g}", line.empty() ? "" : ",", v);
   line += "\n";
-  if (std::fputs(line.c_str(), f_) < 0 || std::fflush(f_) != 0) throw std::runtime_error(fmt::format("{}: write failed", path_));
+  put(line);
+}
+
+void TimeSeriesCsv::put(const std::string& text) {
+  errno = 0;
+  if (std::fputs(text.c_str(), f_) < 0 || std::fflush(f_) != 0)
+    throw std::runtime_error(fmt::format("{}: write failed: {}", path_, std::strerror(errno ? errno : EIO)));
 }
 
 std::int64_t TimeSeriesCsv::sync() {
-  std::fflush(f_);
-  ::fsync(fileno(f_));
-  return static_cast<std::int64_t>(std::ftell(f_));
+  // The length returned goes into a checkpoint: it must be on disk, so every failure throws.
+  if (std::fflush(f_) != 0 || ::fsync(fileno(f_)) != 0)
+    throw std::runtime_error(fmt::format("{}: write failed: {}", path_, std::strerror(errno)));
+  const long at = std::ftell(f_);
+  if (at < 0) throw std::runtime_error(fmt::format("{}: cannot tell the length: {}", path_, std::strerror(errno)));
+  return static_cast<std::int64_t>(at);
 }
 
 }  // namespace dustdem

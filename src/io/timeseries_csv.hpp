@@ -23,6 +23,7 @@ class TimeSeriesCsv {
 
  private:
   TimeSeriesCsv(std::string path, std::FILE* f) : path_(std::move(path)), f_(f) {}
+  void put(const std::string& text);  // throws "PATH: write failed: <strerror>"
   std::string path_;
   std::FILE* f_ = nullptr;
 };
