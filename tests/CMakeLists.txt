@@ -32,3 +32,5 @@ add_test(NAME test_figures
 add_test(NAME test_figures_bad_input
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures_bad_input.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
                  ${CMAKE_BINARY_DIR}/test_scratch/figures_bad_input)
+dustdem_test(test_readers test_readers.cpp)
+add_dependencies(test_readers dustdem)
