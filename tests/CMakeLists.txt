@@ -34,3 +34,7 @@ add_test(NAME test_figures_bad_input
                  ${CMAKE_BINARY_DIR}/test_scratch/figures_bad_input)
 dustdem_test(test_readers test_readers.cpp)
 add_dependencies(test_readers dustdem)
+# A full disk (a tiny tmpfs, so root only; skipped otherwise) during compress and resume.
+add_test(NAME test_disk_full
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_disk_full.sh $<TARGET_FILE:dustdem> ${CMAKE_BINARY_DIR}/test_scratch/disk_full)
+set_tests_properties(test_disk_full PROPERTIES SKIP_RETURN_CODE 77)

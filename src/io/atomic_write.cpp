@@ -35,6 +35,12 @@ void write_atomically(const std::string& path, bool overwrite, const std::functi
     fsync_path(tmp);
     fs::rename(tmp, target);
     fsync_path(dir.string());
+  } catch (const std::runtime_error& e) {
+    fs::remove(tmp, ec);
+    // Name the file the user knows (ckpt_N.h5), not its temporary name.
+    std::string what = e.what();
+    for (std::size_t at = what.find(tmp); at != std::string::npos; at = what.find(tmp, at + path.size())) what.replace(at, tmp.size(), path);
+    throw std::runtime_error(what);
   } catch (...) {
     fs::remove(tmp, ec);
     throw;

@@ -19,7 +19,9 @@ RunLog::RunLog(const std::string& path) : sink_(std::make_shared<spdlog::sinks::
   std::weak_ptr<spdlog::sinks::basic_file_sink_mt> weak = sink_;
   logger->set_error_handler([weak, path](const std::string& msg) {
     if (auto s = weak.lock()) s->set_level(spdlog::level::off);
-    throw std::runtime_error(fmt::format("{}: log write failed ({})", path, msg));
+    const std::string ours = path + ": log write failed";
+    if (msg.rfind(ours, 0) == 0) throw std::runtime_error(msg);  // spdlog hands our own error back once more
+    throw std::runtime_error(fmt::format("{} ({})", ours, msg));
   });
 }
 
