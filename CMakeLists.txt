@@ -10,6 +10,8 @@ endif()
 
 option(DUSTDEM_NATIVE "Compile for this machine's CPU (-march=native)" ON)
 option(DUSTDEM_WERROR "Treat warnings as errors (CI)" OFF)
+option(DUSTDEM_SANITIZE "Build everything with AddressSanitizer and UBSan (-fsanitize=address,undefined)" OFF)
+option(DUSTDEM_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(DustdemDependencies)
@@ -31,6 +33,10 @@ add_executable(dustdem tools/dustdem.cpp)
 target_link_libraries(dustdem PRIVATE dustdem_core)
 
 add_subdirectory(bench)
+
+if(DUSTDEM_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()
 
 include(CTest)
 if(BUILD_TESTING)

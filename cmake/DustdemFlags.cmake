@@ -13,3 +13,9 @@ set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG" CACHE STRING "" FORCE)
 # -fno-math-errno only drops the errno side effect of sqrt, so sqrt loops can vectorize;
 # results are unchanged.
 target_compile_options(dustdem_flags INTERFACE -fno-math-errno)
+# ASan + UBSan for the whole build (a build-asan/ tree for the test suite). Stops at the first
+# UBSan report too, so ctest sees it.
+if(DUSTDEM_SANITIZE)
+  target_compile_options(dustdem_flags INTERFACE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  target_link_options(dustdem_flags INTERFACE -fsanitize=address,undefined)
+endif()

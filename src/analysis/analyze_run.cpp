@@ -14,6 +14,7 @@
 #include "analysis/force_statistics.hpp"
 #include "analysis/kinetic_pressure.hpp"
 #include "analysis/snapshot_structure.hpp"
+#include "analysis/timeseries_table.hpp"
 #include "io/atomic_write.hpp"
 #include "io/posix_file.hpp"
 #include "io/snapshot_file.hpp"
@@ -27,62 +28,6 @@ namespace {
 
 // [A19] coordination law quoted by [A24] (PHYSICS §8.5).
 double z_law(double phi) { return 2.0 + 9.38 * std::pow(phi, 1.62); }
-
-struct Table {
-  std::vector<std::string> columns;
-  std::vector<std::vector<double>> rows;
-  double at(std::size_t r, const std::string& c) const {
-    const auto it = std::find(columns.begin(), columns.end(), c);
-    if (it == columns.end()) throw std::runtime_error("timeseries.csv: missing column '" + c + "'");
-    return rows[r][static_cast<std::size_t>(it - columns.begin())];
-  }
-};
-
-// Strict reader for timeseries.csv: a run that is still going may have written part of its
-// last line (the file then does not end in a newline), and that line alone is set aside;
-// any other row with a wrong field count or a field that is not a number is an error naming
-// the file, line, column and value (NaN and inf, which a run may write, are numbers here).
-Table read_csv(const std::string& path, bool& unfinished_last_line) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot read", path));
-  std::stringstream buf;
-  buf << in.rdbuf();
-  const std::string text = buf.str();
-  if (text.empty()) throw std::runtime_error(fmt::format("{}: empty file", path));
-  unfinished_last_line = text.back() != '\n';
-  Table t;
-  std::size_t pos = 0, line_no = 0;
-  while (pos < text.size()) {
-    const std::size_t eol = text.find('\n', pos);
-    if (eol == std::string::npos) break;  // the unfinished last line
-    const std::string line = text.substr(pos, eol - pos);
-    pos = eol + 1;
-    ++line_no;
-    std::vector<std::string> fields;
-    for (std::size_t a = 0;;) {
-      const std::size_t comma = line.find(',', a);
-      fields.push_back(line.substr(a, comma == std::string::npos ? std::string::npos : comma - a));
-      if (comma == std::string::npos) break;
-      a = comma + 1;
-    }
-    if (line_no == 1) {
-      t.columns = fields;
-      continue;
-    }
-    if (fields.size() != t.columns.size())
-      throw std::runtime_error(fmt::format("{}: line {} has {} fields, the header has {}", path, line_no, fields.size(), t.columns.size()));
-    std::vector<double> r(fields.size());
-    for (std::size_t k = 0; k < fields.size(); ++k) {
-      const std::string& f = fields[k];
-      const auto [end, ec] = std::from_chars(f.data(), f.data() + f.size(), r[k]);
-      if (f.empty() || ec != std::errc() || end != f.data() + f.size())
-        throw std::runtime_error(fmt::format("{}: line {}, column '{}': '{}' is not a number", path, line_no, t.columns[k], f));
-    }
-    t.rows.push_back(std::move(r));
-  }
-  if (t.columns.empty()) throw std::runtime_error(fmt::format("{}: no complete header line", path));
-  return t;
-}
 
 void write_csv(const std::string& path, const std::string& header, const std::vector<std::vector<double>>& rows,
                std::vector<std::string>& written) {
@@ -100,7 +45,7 @@ void write_analysis(const fs::path& dir, const Material& m, const fs::path& out,
 
   // Time series: ⟨F⟩, g with both predictions, ⟨Z⟩ with the law, P and its parts, dissipation.
   if (fs::exists(dir / "timeseries.csv")) {
-    const Table t = read_csv((dir / "timeseries.csv").string(), rep.unfinished_last_row);
+    const TimeSeriesTable t = read_timeseries_table((dir / "timeseries.csv").string(), rep.unfinished_last_row);
     std::vector<std::vector<double>> series, diss;
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
       const double phi = t.at(r, "phi"), Z = t.at(r, "Z"), g = t.at(r, "g"), gp = t.at(r, "g_pred");
