@@ -38,3 +38,6 @@ add_dependencies(test_readers dustdem)
 add_test(NAME test_disk_full
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_disk_full.sh $<TARGET_FILE:dustdem> ${CMAKE_BINARY_DIR}/test_scratch/disk_full)
 set_tests_properties(test_disk_full PROPERTIES SKIP_RETURN_CODE 77)
+# Every kept fuzz crasher and seed through its reader, in the normal build (tests/fuzz/README.md).
+dustdem_test(test_fuzz_regressions test_fuzz_regressions.cpp)
+target_compile_definitions(test_fuzz_regressions PRIVATE DUSTDEM_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")

@@ -1,6 +1,7 @@
 #include "run/run_config.hpp"
 
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -31,6 +32,17 @@ std::string quoted(const std::string& s) {
   }
   return out + "\"";
 }
+// An integer field: a finite whole number within T's range (a cast of 1e114 or NaN would be
+// undefined behaviour, and 2.5 threads a silent truncation).
+template <class T>
+T integer(const mini_json::Value& obj, const std::string& key) {
+  const double x = obj[key].num();
+  if (!(std::isfinite(x) && x == std::floor(x) && x >= static_cast<double>(std::numeric_limits<T>::min()) &&
+        x < static_cast<double>(std::numeric_limits<T>::max())))
+    throw std::runtime_error(fmt::format("key '{}' = {} is not an integer in [{}, {}]", key, x, std::numeric_limits<T>::min(),
+                                         std::numeric_limits<T>::max()));
+  return static_cast<T>(x);
+}
 }  // namespace
 
 std::string RunConfig::to_json() const {
@@ -60,8 +72,8 @@ RunConfig RunConfig::from_json(const std::string& text, const std::string& where
     c.program_version = v["program_version"].string;
     c.aggregate = v["aggregate"].string;
     c.run_dir = v["run_dir"].string;
-    c.n = static_cast<std::int64_t>(v["n"].num());
-    c.seed = static_cast<std::uint64_t>(v["seed"].num());
+    c.n = integer<std::int64_t>(v, "n");
+    c.seed = integer<std::uint64_t>(v, "seed");
     const auto& m = v["material"];
     c.material.name = m["name"].string;
     c.material.radius = m["radius"].num();
@@ -82,13 +94,13 @@ RunConfig RunConfig::from_json(const std::string& text, const std::string& where
     c.phi_stop = v["phi_stop"].num();
     c.skin_r1 = v["skin_r1"].num();
     c.average_window_tc = v["average_window_tc"].num();
-    c.sample_every = static_cast<std::int64_t>(v["sample_every"].num());
+    c.sample_every = integer<std::int64_t>(v, "sample_every");
     c.snapshot_phi.clear();
     for (std::size_t k = 0; k < v["snapshot_phi"].size(); ++k) c.snapshot_phi.push_back(v["snapshot_phi"][k].num());
     c.checkpoint_minutes = v["checkpoint_minutes"].num();
     c.progress_seconds = v["progress_seconds"].num();
-    c.threads = static_cast<int>(v["threads"].num());
-    c.max_steps = static_cast<std::int64_t>(v["max_steps"].num());
+    c.threads = integer<int>(v, "threads");
+    c.max_steps = integer<std::int64_t>(v, "max_steps");
     return c;
   } catch (const std::exception& e) {
     throw std::runtime_error(fmt::format("{}: malformed run configuration: {}", where, e.what()));

@@ -20,6 +20,7 @@ struct Value {
   std::string string;
   std::vector<Value> array;
   std::map<std::string, Value> object;
+  std::string key;  // the member name this value was read under (for error messages)
 
   const Value& operator[](const std::string& k) const {
     const auto it = object.find(k);
@@ -27,7 +28,11 @@ struct Value {
     return it->second;
   }
   const Value& operator[](std::size_t i) const { return array.at(i); }
-  double num() const { return number; }
+  // The number; a string, array or object where a number belongs is an error naming the key.
+  double num() const {
+    if (kind != Kind::Number) throw std::runtime_error("json: key '" + key + "' is not a number");
+    return number;
+  }
   std::size_t size() const { return kind == Kind::Array ? array.size() : object.size(); }
 };
 
@@ -48,7 +53,17 @@ class Parser {
     if (peek() != c) throw std::runtime_error(std::string("json: expected ") + c);
     ++i_;
   }
+  // Nesting deeper than this is refused: recursion on "[[[[…" would overflow the stack.
+  static constexpr int kMaxDepth = 64;
+  struct Depth {
+    explicit Depth(int& d) : d_(d) {
+      if (++d_ > kMaxDepth) { --d_; throw std::runtime_error("json: nested deeper than 64 levels"); }
+    }
+    ~Depth() { --d_; }
+    int& d_;
+  };
   Value value() {
+    const Depth depth(depth_);
     const char c = peek();
     Value v;
     if (c == '{') {
@@ -58,7 +73,8 @@ class Parser {
       for (;;) {
         std::string k = str();
         expect(':');
-        v.object[k] = value();
+        Value& member = v.object[k] = value();
+        member.key = k;
         if (peek() == ',') { ++i_; continue; }
         expect('}');
         return v;
@@ -92,6 +108,7 @@ class Parser {
     while (i_ < s_.size() && s_[i_] != '"') {
       if (s_[i_] == '\\') {
         ++i_;
+        if (i_ >= s_.size()) throw std::runtime_error("json: unterminated string");
         const char e = s_[i_];
         if (e == 'u') { out += '?'; i_ += 4; }
         else out += e == 'n' ? '\n' : e == 't' ? '\t' : e;
@@ -100,11 +117,13 @@ class Parser {
         out += s_[i_++];
       }
     }
+    if (i_ >= s_.size()) throw std::runtime_error("json: unterminated string");
     ++i_;
     return out;
   }
   std::string s_;
   std::size_t i_ = 0;
+  int depth_ = 0;
 };
 
 inline Value read_file(const std::string& path) {
