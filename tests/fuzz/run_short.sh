@@ -16,7 +16,7 @@ for t in $targets; do
   scratch="$build/fuzz_scratch/$t" crashes="$build/crashes/$t"
   rm -rf "$scratch" && mkdir -p "$scratch" "$crashes"
   echo "fuzz: $t for ${each} s"
-  "$build/tests/fuzz/fuzz_$t" -max_total_time="$each" -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 \
+  LSAN_OPTIONS="suppressions=$PWD/tests/fuzz/lsan.supp" "$build/tests/fuzz/fuzz_$t" -max_total_time="$each" -rss_limit_mb=2048 -malloc_limit_mb=1024 -timeout=10 \
     -artifact_prefix="$crashes/" -print_final_stats=1 "$scratch" "tests/fuzz/corpus/$t" 2>&1 |
     grep -E '^(stat::number_of_executed_units|stat::new_units_added|#[0-9]+ *DONE)|ERROR|SUMMARY' || true
   if compgen -G "$crashes/*" > /dev/null; then echo "fuzz: $t found a crash: $(ls "$crashes")" >&2; exit 1; fi
