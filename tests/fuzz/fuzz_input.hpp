@@ -9,6 +9,11 @@
 
 #include <spdlog/spdlog.h>
 
+// HDF5 (not instrumented) mallocs sizes read from the file and handles a NULL result as an
+// error; ASan's default is to abort on such a request instead. Returning NULL, as glibc does,
+// tests what users run. Our own code allocates with operator new, which ASan still reports.
+extern "C" const char* __asan_default_options() { return "allocator_may_return_null=1"; }
+
 namespace fuzz {
 
 inline std::string input_file(const std::uint8_t* data, std::size_t size, const char* suffix) {
