@@ -328,3 +328,18 @@ TEST_CASE("a write that fails names the path and the errno text; HDF5 holds no h
   CHECK(fs::exists(dir + "/x.h5"));  // written by the destructor (never saved)
   CHECK(h5::File::open_read(dir + "/x.h5").read_doubles("data", 1).size() == 3);
 }
+
+TEST_CASE("the dustdem binary: std::bad_alloc is one line naming the subcommand") {
+#if defined(__SANITIZE_ADDRESS__)
+  MESSAGE("skipped under AddressSanitizer (it cannot run with a small ulimit -v)");
+#else
+  const auto dir = test_dir("bad_alloc");
+  // 2^26 monomers in 400 MB of address space.
+  const std::string cmd = "bash -c 'ulimit -v 400000; " + dustdem_binary() + " aggregate --n 67108864 --seed 1 -o " + dir +
+                          "/big.h5' > " + dir + "/out.txt 2>&1";
+  const int rc = std::system(cmd.c_str());
+  REQUIRE(WIFEXITED(rc));
+  CHECK(WEXITSTATUS(rc) == 1);
+  CHECK(slurp(dir + "/out.txt").find("dustdem aggregate: out of memory (std::bad_alloc)") != std::string::npos);
+#endif
+}
