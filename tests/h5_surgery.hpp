@@ -12,6 +12,14 @@
 
 namespace surgery {
 
+// Zeroes the whole-file seal (io/file_seal.hpp), as in a file written before seals existed or by
+// another program: the damage below then reaches HDF5 and dustdem's own checks.
+inline void unseal(const std::string& path) {
+  std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
+  const char zeros[16] = {};
+  io.write(zeros, sizeof zeros);
+}
+
 inline hid_t open_rw(const std::string& path) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const hid_t f = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
@@ -32,6 +40,7 @@ inline void replace_dataset(const std::string& path, const std::string& name, hi
   H5Dclose(set);
   H5Sclose(space);
   H5Fclose(f);
+  unseal(path);
 }
 
 inline void set_int_attribute(const std::string& path, const std::string& key, std::int64_t v) {
@@ -40,12 +49,14 @@ inline void set_int_attribute(const std::string& path, const std::string& key, s
   H5Awrite(a, H5T_NATIVE_INT64, &v);
   H5Aclose(a);
   H5Fclose(f);
+  unseal(path);
 }
 
 inline void delete_attribute(const std::string& path, const std::string& key) {
   const hid_t f = open_rw(path);
   H5Adelete(f, key.c_str());
   H5Fclose(f);
+  unseal(path);
 }
 
 // Byte offset of a contiguous dataset's data in the file.

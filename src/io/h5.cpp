@@ -2,12 +2,14 @@
 
 #include <unistd.h>
 
+#include <cstring>
 #include <exception>
 #include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "io/file_seal.hpp"
 #include "io/posix_file.hpp"
 
 namespace dustdem::h5 {
@@ -39,7 +41,11 @@ File File::create(const std::string& path) {
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
   if (fapl.id() < 0 || H5Pset_fapl_core(fapl.id(), 1 << 20, 0) < 0)
     throw std::runtime_error(fmt::format("{}: cannot set up an in-memory HDF5 file", path));
-  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, fapl.id());
+  // A user block for the whole-file seal (io/file_seal.hpp).
+  Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+  if (fcpl.id() < 0 || H5Pset_userblock(fcpl.id(), kSealBytes) < 0)
+    throw std::runtime_error(fmt::format("{}: cannot set up the HDF5 user block", path));
+  const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id(), fapl.id());
   if (id < 0) throw std::runtime_error(fmt::format("{}: cannot create HDF5 file", path));
   File f(path, Handle(id, H5Fclose));
   f.in_memory_ = true;
@@ -50,6 +56,7 @@ File File::create(const std::string& path) {
 File File::open_read(const std::string& path) {
   quiet_errors();
   refuse_if_unavailable(path);
+  verify_seal(path);  // before HDF5 parses a byte of a damaged file of ours
   if (H5Fis_hdf5(path.c_str()) <= 0)
     throw std::runtime_error(fmt::format("{}: not a readable HDF5 file (missing, truncated or another format)", path));
   const hid_t id = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -75,8 +82,12 @@ void File::save() const {
   if (H5Fflush(id(), H5F_SCOPE_GLOBAL) < 0) fail("cannot finish the in-memory HDF5 image");
   const ssize_t size = H5Fget_file_image(id(), nullptr, 0);
   if (size < 0) fail("cannot get the HDF5 file image");
-  std::vector<char> image(static_cast<std::size_t>(size));
-  if (H5Fget_file_image(id(), image.data(), image.size()) < 0) fail("cannot get the HDF5 file image");
+  // The image starts at the superblock (HDF5 1.10 leaves the user block out of it): the
+  // user block, with the seal, goes in front.
+  std::vector<char> image(kSealBytes + static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(id(), image.data() + kSealBytes, static_cast<std::size_t>(size)) < 0) fail("cannot get the HDF5 file image");
+  if (std::memcmp(image.data() + kSealBytes, "\x89HDF\r\n\x1a\n", 8) != 0) fail("unexpected HDF5 file image (no superblock first)");
+  seal_image(image);
   write_file_bytes(path_, image);
   unsaved_ = false;
 }
