@@ -56,7 +56,13 @@ bool verify_seal(const std::string& path) {
   if (!in) throw std::runtime_error(fmt::format("{}: cannot open", path));
   char head[32] = {};
   in.read(head, sizeof head);
-  if (in.gcount() < static_cast<std::streamsize>(sizeof head) || std::memcmp(head, kMagic, sizeof kMagic) != 0) return false;
+  // Unsealed files (written before the seal) have their HDF5 superblock at byte 0. Anything
+  // else must carry an intact seal: a damaged magic must not turn a sealed file into an
+  // "unsealed" one that goes to HDF5 unchecked.
+  if (in.gcount() >= 8 && std::memcmp(head, "\x89HDF\r\n\x1a\n", 8) == 0) return false;
+  if (in.gcount() < static_cast<std::streamsize>(sizeof head) || std::memcmp(head, kMagic, sizeof kMagic) != 0)
+    throw std::runtime_error(fmt::format("{}: not a readable HDF5 file (neither a dustdem seal nor an HDF5 superblock at its start: damaged, or another format)",
+                                         path));
   in.seekg(0, std::ios::end);
   const auto size = static_cast<std::uint64_t>(in.tellg());
   const std::uint64_t expected = get_u64(head + 16);

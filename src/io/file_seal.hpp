@@ -21,8 +21,9 @@ inline constexpr std::size_t kSealBytes = 512;  // the HDF5 user block size (a p
 // Writes the seal into the first kSealBytes of a complete file image (which must be zeros there).
 void seal_image(std::vector<char>& image);
 
-// Throws std::runtime_error naming the file when it carries a seal that does not match (cut,
-// extended or changed after it was written); returns false for a file without a seal.
+// Throws std::runtime_error naming the file when its seal does not match (cut, extended or
+// changed after it was written) or when it starts with neither a seal nor an HDF5 superblock;
+// returns false for an unsealed HDF5 file (superblock at byte 0).
 bool verify_seal(const std::string& path);
 
 }  // namespace dustdem
