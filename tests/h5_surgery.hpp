@@ -6,18 +6,23 @@
 
 #include <cstdint>
 #include <fstream>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "io/file_seal.hpp"
+
 namespace surgery {
 
-// Zeroes the whole-file seal (io/file_seal.hpp), as in a file written before seals existed or by
-// another program: the damage below then reaches HDF5 and dustdem's own checks.
-inline void unseal(const std::string& path) {
-  std::fstream io(path, std::ios::in | std::ios::out | std::ios::binary);
-  const char zeros[16] = {};
-  io.write(zeros, sizeof zeros);
+// Recomputes the whole-file seal (io/file_seal.hpp) over the damaged content, as if dustdem
+// had written it so: the damage then reaches HDF5 and dustdem's own checks behind the seal.
+inline void reseal(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::vector<char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  in.close();
+  dustdem::seal_image(bytes);
+  std::ofstream(path, std::ios::binary | std::ios::trunc).write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
 inline hid_t open_rw(const std::string& path) {
@@ -40,7 +45,7 @@ inline void replace_dataset(const std::string& path, const std::string& name, hi
   H5Dclose(set);
   H5Sclose(space);
   H5Fclose(f);
-  unseal(path);
+  reseal(path);
 }
 
 inline void set_int_attribute(const std::string& path, const std::string& key, std::int64_t v) {
@@ -49,14 +54,14 @@ inline void set_int_attribute(const std::string& path, const std::string& key, s
   H5Awrite(a, H5T_NATIVE_INT64, &v);
   H5Aclose(a);
   H5Fclose(f);
-  unseal(path);
+  reseal(path);
 }
 
 inline void delete_attribute(const std::string& path, const std::string& key) {
   const hid_t f = open_rw(path);
   H5Adelete(f, key.c_str());
   H5Fclose(f);
-  unseal(path);
+  reseal(path);
 }
 
 // Byte offset of a contiguous dataset's data in the file.

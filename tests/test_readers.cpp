@@ -107,11 +107,11 @@ TEST_CASE("snapshot: a flipped bit in a force, in contacts/ids, or in an attribu
   const std::string pristine = run + "/pristine.h5";
   fs::copy_file(snap, pristine);
   // The low mantissa bit of one force: a finite, plausible, wrong value. The seal sees it
-  // before HDF5 parses the file; without the seal (an older file), the dataset's checksum.
+  // before HDF5 parses the file; behind a valid seal (resealed), the dataset's checksum.
   surgery::xor_byte(snap, surgery::data_offset(snap, "contacts/F_jkr") + 8 * 7, 0x01);
   CHECK_THROWS_WITH_AS(read_snapshot(snap), doctest::Contains("phi_0.020.h5: file checksum mismatch"), std::runtime_error);
   expect_analyze_refuses(run, "phi_0.020.h5: file checksum mismatch");
-  surgery::unseal(snap);
+  surgery::reseal(snap);
   CHECK_THROWS_WITH_AS(read_snapshot(snap), doctest::Contains("dataset 'contacts/F_jkr': checksum mismatch"), std::runtime_error);
   expect_analyze_refuses(run, "phi_0.020.h5");
   // Any byte of the file, metadata included, and a cut file.
@@ -120,6 +120,12 @@ TEST_CASE("snapshot: a flipped bit in a force, in contacts/ids, or in an attribu
     surgery::xor_byte(snap, at, 0x10);
     CHECK_THROWS_WITH_AS(read_snapshot(snap), doctest::Contains("file checksum mismatch"), std::runtime_error);
   }
+  // A damaged seal itself (its magic, its length, its sum) is refused, not taken for an unsealed file.
+  for (const std::uint64_t at : {std::uint64_t{3}, std::uint64_t{17}, std::uint64_t{25}}) {
+    fs::copy_file(pristine, snap, fs::copy_options::overwrite_existing);
+    surgery::xor_byte(snap, at, 0x01);
+    CHECK_THROWS_AS(read_snapshot(snap), std::runtime_error);
+  }
   fs::copy_file(pristine, snap, fs::copy_options::overwrite_existing);
   fs::resize_file(snap, fs::file_size(pristine) - 100);
   CHECK_THROWS_WITH_AS(read_snapshot(snap), doctest::Contains(fmt::format("were written (cut or extended", fs::file_size(pristine)).c_str()),
@@ -127,12 +133,12 @@ TEST_CASE("snapshot: a flipped bit in a force, in contacts/ids, or in an attribu
   // One byte of contacts/ids (today: SIGSEGV in analyze).
   fs::copy_file(pristine, snap, fs::copy_options::overwrite_existing);
   surgery::xor_byte(snap, surgery::data_offset(snap, "contacts/ids") + 8 * 11 + 6, 0x40);
-  surgery::unseal(snap);
+  surgery::reseal(snap);
   expect_analyze_refuses(run, "contacts/ids");
   // A low bit of a contact id: still in range, so only the checksum names it.
   fs::copy_file(pristine, snap, fs::copy_options::overwrite_existing);
   surgery::xor_byte(snap, surgery::data_offset(snap, "contacts/ids") + 8 * 11, 0x01);
-  surgery::unseal(snap);
+  surgery::reseal(snap);
   expect_analyze_refuses(run, "dataset 'contacts/ids': checksum mismatch");
   // The box length (an attribute: the root checksum).
   fs::copy_file(pristine, snap, fs::copy_options::overwrite_existing);
@@ -146,7 +152,7 @@ TEST_CASE("snapshot: a flipped bit in a force, in contacts/ids, or in an attribu
     H5Aclose(a);
     H5Fclose(f);
   }
-  surgery::unseal(snap);
+  surgery::reseal(snap);
   expect_analyze_refuses(run, "checksum mismatch over the attributes");
 }
 
@@ -193,7 +199,7 @@ TEST_CASE("the dustdem binary: a damaged snapshot is rc 1 with one line, no sign
   const std::string run = run_copy("snap_cli");
   const std::string snap = snapshot_in(run);
   surgery::xor_byte(snap, surgery::data_offset(snap, "contacts/ids") + 8 * 11 + 6, 0x40);
-  surgery::unseal(snap);  // as an older snapshot: the id range check must catch it (today: SIGSEGV)
+  surgery::reseal(snap);  // behind a valid seal: the id range check must catch it (today: SIGSEGV)
   const std::string err = run + "/../err.txt";
   const int rc = std::system((dustdem_binary() + " analyze " + run + " > " + err + " 2>&1").c_str());
   REQUIRE(WIFEXITED(rc));
