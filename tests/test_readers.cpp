@@ -29,6 +29,7 @@
 #include "io/h5.hpp"
 #include "io/run_directory.hpp"
 #include "io/snapshot_file.hpp"
+#include "io/timeseries_csv.hpp"
 #include "run/production_run.hpp"
 #include "test_paths.hpp"
 
@@ -343,6 +344,9 @@ TEST_CASE("a write that fails names the path and the errno text; HDF5 holds no h
   const auto dir = test_dir("write_fail");
   // /dev/full: every write gives ENOSPC.
   CHECK_THROWS_WITH_AS(write_file_bytes("/dev/full", std::vector<char>(10, 'x')), doctest::Contains("/dev/full: write failed: No space left on device"),
+                       std::runtime_error);
+  // The time series: every row is flushed, so a full disk shows at the row that failed.
+  CHECK_THROWS_WITH_AS(TimeSeriesCsv::create("/dev/full", {"t_tc", "phi"}), doctest::Contains("/dev/full: write failed: No space left on device"),
                        std::runtime_error);
   {
     auto f = h5::File::create(dir + "/x.h5");
