@@ -41,3 +41,12 @@ set_tests_properties(test_disk_full PROPERTIES SKIP_RETURN_CODE 77)
 # Every kept fuzz crasher and seed through its reader, in the normal build (tests/fuzz/README.md).
 dustdem_test(test_fuzz_regressions test_fuzz_regressions.cpp)
 target_compile_definitions(test_fuzz_regressions PRIVATE DUSTDEM_FUZZ_DIR="${CMAKE_CURRENT_SOURCE_DIR}/fuzz")
+
+# Under DUSTDEM_SANITIZE: HDF5 (not instrumented) mallocs sizes read from corrupt files and
+# handles NULL as an error, as glibc gives it; ASan would abort instead. HDF5 1.10.8's own leak
+# on a failed H5Fopen is suppressed (tests/fuzz/README.md). dustdem's operator new is still checked.
+if(DUSTDEM_SANITIZE)
+  get_property(dustdem_all_tests DIRECTORY PROPERTY TESTS)
+  set_tests_properties(${dustdem_all_tests} PROPERTIES ENVIRONMENT
+                       "ASAN_OPTIONS=allocator_may_return_null=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/lsan.supp")
+endif()
