@@ -15,6 +15,7 @@
 #include "io/checkpoint_file.hpp"
 #include "io/timeseries_csv.hpp"
 #include "run/block_averager.hpp"
+#include "h5_surgery.hpp"
 #include "test_paths.hpp"
 
 using namespace dustdem;
@@ -40,10 +41,14 @@ CheckpointData small_checkpoint() {
   return d;
 }
 
-// Opens a checkpoint with the HDF5 C API to damage its layout (not its values).
+// Opens a checkpoint with the HDF5 C API to damage its layout (not its values), then seals the
+// damaged file again as dustdem would (io/file_seal.hpp), so the damage reaches the reader.
 struct RawFile {
-  explicit RawFile(const std::string& path) : id(H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)) {}
-  ~RawFile() { H5Fclose(id); }
+  explicit RawFile(const std::string& p) : path(p), id(H5Fopen(p.c_str(), H5F_ACC_RDWR, H5P_DEFAULT)) {}
+  ~RawFile() {
+    H5Fclose(id);
+    surgery::reseal(path);
+  }
   void remove(const char* name) const { H5Ldelete(id, name, H5P_DEFAULT); }
   void add(const char* name) const {
     const hsize_t dims[1] = {1};
@@ -54,6 +59,7 @@ struct RawFile {
     H5Dclose(set);
     H5Sclose(space);
   }
+  std::string path;
   hid_t id;
 };
 

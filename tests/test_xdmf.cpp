@@ -29,15 +29,15 @@ std::size_t count(const std::string& text, const std::string& what) {
 }
 
 // A snapshot written by hand in the snapshot schema: box L = 10, four particles stored out of
-// id order. Contacts: 12–10 inside the box, 11–10 across the x face (x = −4.5 and 4.5: the
-// minimum image of 10 seen from 11 is at x = −5.5), 13–11 across the x face only (dy = 4.6 is
+// id order. Contacts: 2–0 inside the box, 1–0 across the x face (x = −4.5 and 4.5: the
+// minimum image of 0 seen from 1 is at x = −5.5), 3–1 across the x face only (dy = 4.6 is
 // less than L/2).
 struct HandSnapshot {
   double L = 10, t_tc = 100;
   std::int64_t step = 1000;
-  std::vector<std::int64_t> id{12, 10, 11, 13};
+  std::vector<std::int64_t> id{2, 0, 1, 3};
   std::vector<double> position{3.5, 0, 0,  4.5, 0, 0,  -4.5, 0, 0,  4.0, 4.6, 1.0};
-  std::vector<std::int64_t> contacts{12, 10,  11, 10,  13, 11};
+  std::vector<std::int64_t> contacts{2, 0,  1, 0,  3, 1};
   std::vector<double> xi{3, 4, 0,  0, 0, 0,  1, 0, 0}, zeta{0, 0, 2,  0, 0, 0,  0, 1, 1};
 };
 
@@ -74,6 +74,8 @@ void write_hand_snapshot(const std::string& path, const HandSnapshot& h) {
   f.set("Fc", 1e-5);
   f.set("delta0", 1e-3);
   f.set("c0", 0.9);
+  f.set("E_kin_box", 0.0);
+  f.set("E_kin_peculiar", 0.0);
 }
 
 std::string make_run(const std::string& name, const std::vector<HandSnapshot>& snaps, const std::vector<std::string>& tags) {
@@ -93,14 +95,14 @@ TEST_CASE("network geometry: one line per contact, image points for contacts acr
   CHECK(g.n_particles == 4);
   REQUIRE(g.n_images == 2);
   REQUIRE(g.points.size() == 3 * 6);
-  // Rows: id 12 → 0, 10 → 1, 11 → 2, 13 → 3; images are points 4 and 5.
+  // Rows: id 2 → 0, 0 → 1, 1 → 2, 3 → 3; images are points 4 and 5.
   CHECK(g.lines == std::vector<std::int64_t>{0, 1, 2, 4, 3, 5});
   CHECK(g.image_of == std::vector<std::int64_t>{1, 2});
-  // 10 seen from 11 (x = −4.5) across the x face: x_10 − L = −5.5; the line has length 1.
+  // 0 seen from 1 (x = −4.5) across the x face: x_0 − L = −5.5; the line has length 1.
   CHECK(g.points[12] == doctest::Approx(-5.5));
   CHECK(g.points[13] == doctest::Approx(0.0));
   CHECK(g.points[14] == doctest::Approx(0.0));
-  // 11 seen from 13 (4.0, 4.6, 1.0): only x shifts, (−4.5 + 10, 0, 0).
+  // 1 seen from 3 (4.0, 4.6, 1.0): only x shifts, (−4.5 + 10, 0, 0).
   CHECK(g.points[15] == doctest::Approx(5.5));
   CHECK(g.points[16] == doctest::Approx(0.0));
   CHECK(g.points[17] == doctest::Approx(0.0));
@@ -111,9 +113,9 @@ TEST_CASE("network geometry: one line per contact, image points for contacts acr
 
 TEST_CASE("network geometry: a corner contact shifts along two axes") {
   HandSnapshot h;
-  // 13 near the +x/−y edge, 11 near the −x/+y edge: x_13 − x_11 = (9.4, −9.5, 0), shift (1, −1, 0).
+  // 3 near the +x/−y edge, 1 near the −x/+y edge: x_3 − x_1 = (9.4, −9.5, 0), shift (1, −1, 0).
   h.position = {3.5, 0, 0,  4.5, 0, 0,  -4.6, 4.7, 0,  4.8, -4.8, 0};
-  h.contacts = {13, 11};
+  h.contacts = {3, 1};
   h.xi = {0, 0, 0};
   h.zeta = {0, 0, 0};
   const std::string dir = make_run("xdmf_corner", {h}, {"0.010"});
@@ -206,7 +208,7 @@ TEST_CASE("update_run_xdmf: adds the new snapshot, remakes a stale companion, sk
   b.t_tc = 300;
   b.step = 3000;
   write_hand_snapshot(dir + "/snapshots/phi_0.020.h5", b);
-  a.contacts = {12, 10,  11, 10};
+  a.contacts = {2, 0,  1, 0};
   a.xi.resize(6);
   a.zeta.resize(6);
   a.step = 1001;
