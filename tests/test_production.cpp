@@ -258,3 +258,16 @@ TEST_CASE("a fatal error out of the step loop and a checkpoint fallback reach ru
   CHECK(log.find("ckpt_500.h5.corrupt") != std::string::npos);
   CHECK(log.find("[error] blow-up at step 401") != std::string::npos);
 }
+
+TEST_CASE("an aggregate the engine refuses (overlap, bond not touching) is named in the message") {
+  const auto dir = test_dir("refused_aggregate");
+  AggregateFile f;
+  f.aggregate = generate_aggregate(AggregateType::Bcca, 64, 5, 1e-7);
+  f.aggregate.positions[0].x += 1e-7;  // half a radius: particle 0 now overlaps a neighbour
+  f.material = Material::preset("ice");
+  f.report = structure_report(f.aggregate);
+  f.program_version = "test";
+  write_aggregate_file(dir + "/moved.h5", f, true);
+  CHECK_THROWS_WITH_AS(start_run(small_run(dir + "/moved.h5", dir + "/run"), false),
+                       doctest::Contains((dir + "/moved.h5: particles 0 and").c_str()), std::invalid_argument);
+}

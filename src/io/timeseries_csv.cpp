@@ -24,8 +24,12 @@ TimeSeriesCsv TimeSeriesCsv::create(const std::string& path, const std::vector<s
 TimeSeriesCsv TimeSeriesCsv::reopen(const std::string& path, std::int64_t keep_bytes) {
   std::error_code ec;
   const auto size = std::filesystem::file_size(path, ec);
-  if (ec || static_cast<std::int64_t>(size) < keep_bytes)
-    throw std::runtime_error(fmt::format("{}: shorter than the {} bytes the checkpoint recorded", path, keep_bytes));
+  if (ec)
+    throw std::runtime_error(fmt::format("{}: missing or unreadable ({}); the checkpoint recorded {} bytes of it", path, ec.message(),
+                                         keep_bytes));
+  if (static_cast<std::int64_t>(size) < keep_bytes)
+    throw std::runtime_error(fmt::format("{}: {} bytes, shorter than the {} bytes the checkpoint recorded (cut after the checkpoint)",
+                                         path, size, keep_bytes));
   std::filesystem::resize_file(path, static_cast<std::uintmax_t>(keep_bytes));
   std::FILE* f = std::fopen(path.c_str(), "a");
   if (!f) throw std::runtime_error(fmt::format("{}: cannot open for appending: {}", path, std::strerror(errno)));

@@ -182,7 +182,14 @@ RunOutcome start_run(const RunConfig& config, bool force) {
     throw std::invalid_argument(fmt::format("material radius {} m does not match the radius {} m of {}", cfg.material.radius,
                                             agg.aggregate.radius, config.aggregate));
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
-  Simulation sim(cfg.simulation(), agg.aggregate.positions, agg.aggregate.bonds);  // validates before any step
+  // Validates before any step; a refusal (overlap, a bond not touching, a bad material) names the file.
+  Simulation sim = [&] {
+    try {
+      return Simulation(cfg.simulation(), agg.aggregate.positions, agg.aggregate.bonds);
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument(fmt::format("{}: {}", config.aggregate, e.what()));
+    }
+  }();
   cfg.apply_start(sim.filling_factor());
   // Everything above only read the aggregate: a refused run creates nothing.
   dir.create_root();
