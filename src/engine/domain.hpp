@@ -31,16 +31,16 @@ class Domain {
   bool parallel(std::int64_t items) const { return items > parallel_min_; }
   std::int64_t parallel_min() const { return parallel_min_; }
 
-  // The minimum-image rule of the current box as a value (hot loops keep it in registers).
+  // The box edge and its inverse as a value, for minimum_image in hot loops (a local copy
+  // stays in registers; a member read through the Domain would be reloaded after each store).
   struct ImageRule {
     double L, inv_L;
-    MinimumImage operator()(const Particles& p, std::int32_t a, std::int32_t b) const {
-      return minimum_image({p.x[a] - p.x[b], p.y[a] - p.y[b], p.z[a] - p.z[b]}, L, inv_L);
-    }
   };
   ImageRule image_rule() const { return {L_, inv_L_}; }
   // Pair vector and image shift of a − b (MODEL §6.4).
-  MinimumImage image(const Particles& p, std::int32_t a, std::int32_t b) const { return image_rule()(p, a, b); }
+  MinimumImage image(const Particles& p, std::int32_t a, std::int32_t b) const {
+    return minimum_image({p.x[a] - p.x[b], p.y[a] - p.y[b], p.z[a] - p.z[b]}, L_, inv_L_);
+  }
   Vec3 separation(const Particles& p, std::int32_t a, std::int32_t b) const { return image(p, a, b).r; }
 
   std::vector<CandidatePair> candidate_pairs(const Particles& p, double cutoff) { return search_.candidate_pairs(p, L_, cutoff); }
