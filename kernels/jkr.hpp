@@ -81,6 +81,8 @@ class YTable {
 
   double x_max() const { return x_max_; }
   std::size_t intervals() const { return n_; }
+  double inv_h() const { return inv_h_; }         // intervals per unit of s
+  int last_interval() const { return last_; }
 
   // y(x) for x_break ≤ x (x below x_break is clamped to the breaking point).
   double y(double x) const {

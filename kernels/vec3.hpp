@@ -16,7 +16,18 @@ constexpr Vec3 operator*(double s, Vec3 a) { return {s * a.x, s * a.y, s * a.z};
 constexpr Vec3 operator*(Vec3 a, double s) { return {s * a.x, s * a.y, s * a.z}; }
 constexpr Vec3& operator+=(Vec3& a, Vec3 b) { a.x += b.x; a.y += b.y; a.z += b.z; return a; }
 constexpr Vec3& operator-=(Vec3& a, Vec3 b) { a.x -= b.x; a.y -= b.y; a.z -= b.z; return a; }
-constexpr double dot(Vec3 a, Vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+// a b + c, fused (one rounding) where the CPU has FMA. dot() spells its fusing out so the scalar
+// and the vector kernel (kernels/simd_lanes.hpp) round it alike: the centre distance feeds
+// x = (2r1 − d)/δ0, and y(x) has a square-root singularity at x_break that turns one ulp of d
+// into 1e-9 of the force there.
+constexpr double mul_add(double a, double b, double c) {
+#if defined(__FMA__)
+  return __builtin_fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+constexpr double dot(Vec3 a, Vec3 b) { return mul_add(a.z, b.z, mul_add(a.y, b.y, a.x * b.x)); }
 constexpr Vec3 cross(Vec3 a, Vec3 b) {
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }

@@ -1,6 +1,9 @@
 #include "engine/contact_force_pass.hpp"
 
 #include <algorithm>
+#include <array>
+
+#include "contact_kernel_lanes.hpp"
 
 namespace dustdem {
 
@@ -26,19 +29,105 @@ ForcePassSums& ForcePassSums::operator+=(const ForcePassSums& o) {
   return *this;
 }
 
+namespace {
+
+using V = lanes::Doubles;
+using Mask = V::mask_type;
+using Indices = lanes::IndicesFor<V>;
+constexpr auto kLanes = static_cast<std::int64_t>(V::size());
+static_assert(Domain::kBlock % kLanes == 0, "lanes never straddle a reduction block");
+
+// The Δt of the twist update, and the law with it, for slot k (MODEL §4.3: a contact made in
+// this step, slot ≥ split, does not advance φ).
+struct StepLaws {
+  ContactLaw settled, fresh;
+  std::int64_t split;
+  StepLaws(const ContactLaw& law, std::int64_t first_new) : settled(law), fresh(law), split(first_new) { fresh.dt = 0; }
+  const ContactLaw& at(std::int64_t k) const { return k < split ? settled : fresh; }
+};
+
+// Slot k through the scalar kernel: the reference pass, and the vector pass's path for the
+// contacts its lanes flag (breaking, past the table, not finite).
+void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Domain::ImageRule image, double Ldot,
+                   double inv_damp, double damping_dt, std::int64_t k, SlotOutputs& out, ForcePassSums& s) {
+  const std::int32_t a = c.a[k], b = c.b[k];
+  const MinimumImage im = minimum_image({p.x[a] - p.x[b], p.y[a] - p.y[b], p.z[a] - p.z[b]}, image.L, image.inv_L);
+  const ContactInput in{im.r,
+                        Vec3{p.vx[a] - p.vx[b], p.vy[a] - p.vy[b], p.vz[a] - p.vz[b]} - Ldot * im.shift,  // MODEL §6.4
+                        {p.wx[a], p.wy[a], p.wz[a]},
+                        {p.wx[b], p.wy[b], p.wz[b]},
+                        {p.qw[a], p.qx[a], p.qy[a], p.qz[a]},
+                        {p.qw[b], p.qx[b], p.qy[b], p.qz[b]}};
+  ContactState st{{c.bax[k], c.bay[k], c.baz[k]}, {c.bbx[k], c.bby[k], c.bbz[k]}, c.phi[k], {c.npx[k], c.npy[k], c.npz[k]}};
+  const ContactOutput o = evaluate_contact(law, in, st);
+  out.d[k] = o.d;
+  out.x[k] = o.x;
+  if (o.broken) {  // zero outputs; the caller removes the contact
+    out.broken[k] = 1;
+    ++s.broken;
+    out.F_jkr[k] = out.F_damp[k] = 0;
+    store(out.fx, out.fy, out.fz, k, {});
+    store(out.tax, out.tay, out.taz, k, {});
+    store(out.tbx, out.tby, out.tbz, k, {});
+    return;
+  }
+  if (o.lost.pointers_moved) {  // rare: write the corrected pointers back
+    store(c.bax, c.bay, c.baz, k, st.body_a);
+    store(c.bbx, c.bby, c.bbz, k, st.body_b);
+  }
+  c.phi[k] = st.phi;
+  store(c.npx, c.npy, c.npz, k, st.n_prev);
+  out.F_jkr[k] = o.F_jkr;
+  out.F_damp[k] = o.F_damp;
+  store(out.fx, out.fy, out.fz, k, o.force_a);
+  store(out.tax, out.tay, out.taz, k, o.torque_a);
+  store(out.tbx, out.tby, out.tbz, k, o.torque_b);
+  s.virial_jkr += o.d * o.F_jkr;
+  s.virial_damp += o.d * o.F_damp;
+  s.force_jkr += o.F_jkr;
+  if (o.x > 0) { s.force_positive += o.F_jkr; ++s.n_positive; }
+  s.roll += o.lost.roll;
+  s.slide += o.lost.slide;
+  s.twist += o.lost.twist;
+  s.damp += o.F_damp * o.F_damp * inv_damp * damping_dt;  // c v_n² Δt
+}
+
+double inverse_damping(const ContactLaw& law) { return law.damping > 0 ? 1.0 / law.damping : 0.0; }
+
+}  // namespace
+
+ForcePassSums evaluate_contacts_scalar(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
+                                       double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init) {
+  const std::size_t nc = c.size();
+  out.resize(nc);
+  const StepLaws laws(law, static_cast<std::int64_t>(std::min(first_new, nc)));
+  const double inv_damp = inverse_damping(law);
+  return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) {
+    ForcePassSums s;
+    for (std::int64_t k = begin; k < end; ++k) evaluate_slot(laws.at(k), p, c, dom.image_rule(), Ldot, inv_damp, damping_dt, k, out, s);
+    return s;
+  });
+}
+
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init) {
   const std::size_t nc = c.size();
   out.resize(nc);
-  const double inv_damp = law.damping > 0 ? 1.0 / law.damping : 0.0;
-  const auto split = static_cast<std::int64_t>(std::min(first_new, nc));
-  return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) __attribute__((flatten)) {
-    // The slot loop is written out whole, over local restrict pointers declared here: the
-    // compiler then knows no store of the loop aliases another array or the law (a lambda
-    // capture or a reference would hide that, measured 8-10 % slower).
-    const ContactLaw settled = law;
-    ContactLaw fresh = law;  // the kernel's Δt serves only the twist increment
-    fresh.dt = 0;
+  const StepLaws laws(law, static_cast<std::int64_t>(std::min(first_new, nc)));
+  const double inv_damp = inverse_damping(law);
+  return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) {
+    // Lane sums of the unflagged lanes; the slots the lanes flag are listed and sent through
+    // the scalar kernel after the vector loop, outside the scope of its restrict pointers.
+    V virial_jkr = 0, virial_damp = 0, force_jkr = 0, force_positive = 0, damp = 0, roll = 0, slide = 0, twist = 0;
+    std::int64_t n_positive = 0;
+    std::array<std::int64_t, Domain::kBlock> flagged;
+    std::size_t n_flagged = 0;
+    std::int64_t k = begin;
+    {
+    // Local restrict pointers and a local copy of the law: the compiler then knows no store of
+    // the loop aliases another array or the law (a capture or a reference would hide that).
+    const ContactLaw settled = laws.settled;
+    const std::int64_t split = laws.split;
     const Domain::ImageRule image = dom.image_rule();
     const std::int32_t* __restrict ca = c.a.data();
     const std::int32_t* __restrict cb = c.b.data();
@@ -65,7 +154,6 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     double* __restrict ox = out.x.data();
     double* __restrict ofn = out.F_jkr.data();
     double* __restrict ofd = out.F_damp.data();
-    std::uint8_t* __restrict obroken = out.broken.data();
     const double* __restrict px = p.x.data();
     const double* __restrict py = p.y.data();
     const double* __restrict pz = p.z.data();
@@ -79,49 +167,68 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     const double* __restrict qx = p.qx.data();
     const double* __restrict qy = p.qy.data();
     const double* __restrict qz = p.qz.data();
-    ForcePassSums s;
-    for (std::int64_t k = begin; k < end; ++k) {
-      const std::int32_t a = ca[k], b = cb[k];
-      const MinimumImage im = minimum_image({px[a] - px[b], py[a] - py[b], pz[a] - pz[b]}, image.L, image.inv_L);
-      const ContactInput in{im.r,
-                            Vec3{vx[a] - vx[b], vy[a] - vy[b], vz[a] - vz[b]} - Ldot * im.shift,  // MODEL §6.4
-                            {wx[a], wy[a], wz[a]},
-                            {wx[b], wy[b], wz[b]},
-                            {qw[a], qx[a], qy[a], qz[a]},
-                            {qw[b], qx[b], qy[b], qz[b]}};
-      ContactState st{{bax[k], bay[k], baz[k]}, {bbx[k], bby[k], bbz[k]}, phi[k], {npx[k], npy[k], npz[k]}};
-      const ContactOutput o = evaluate_contact(k < split ? settled : fresh, in, st);
-      od[k] = o.d;
-      ox[k] = o.x;
-      if (o.broken) {
-        obroken[k] = 1;
-        ++s.broken;
-        ofn[k] = ofd[k] = 0;
-        ofx[k] = ofy[k] = ofz[k] = 0;
-        otax[k] = otay[k] = otaz[k] = 0;
-        otbx[k] = otby[k] = otbz[k] = 0;
-        continue;
+    for (; k + kLanes <= end; k += kLanes) {
+      const Indices ia(ca + k, lanes::stdx::element_aligned), ib(cb + k, lanes::stdx::element_aligned);
+      // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
+      const lanes::Vec3Lanes<V> dx = lanes::gather3<V>(px, py, pz, ia) - lanes::gather3<V>(px, py, pz, ib);
+      const lanes::Vec3Lanes<V> shift{lanes::floor(dx.x * image.inv_L + 0.5), lanes::floor(dx.y * image.inv_L + 0.5),
+                                      lanes::floor(dx.z * image.inv_L + 0.5)};
+      const lanes::LaneInput<V> in{
+          dx - image.L * shift,
+          (lanes::gather3<V>(vx, vy, vz, ia) - lanes::gather3<V>(vx, vy, vz, ib)) - Ldot * shift,
+          lanes::gather3<V>(wx, wy, wz, ia),
+          lanes::gather3<V>(wx, wy, wz, ib),
+          {lanes::gather<V>(qw, ia), lanes::gather<V>(qx, ia), lanes::gather<V>(qy, ia), lanes::gather<V>(qz, ia)},
+          {lanes::gather<V>(qw, ib), lanes::gather<V>(qx, ib), lanes::gather<V>(qy, ib), lanes::gather<V>(qz, ib)},
+          V([&](auto i) { return k + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
+      lanes::LaneState<V> st{lanes::load3<V>(bax + k, bay + k, baz + k), lanes::load3<V>(bbx + k, bby + k, bbz + k),
+                             lanes::load<V>(phi + k), lanes::load3<V>(npx + k, npy + k, npz + k)};
+      const lanes::LaneOutput<V> o = lanes::evaluate_contact_lanes(settled, in, st);
+      const Mask keep = !o.scalar;
+      lanes::store(od + k, o.d, keep);
+      lanes::store(ox + k, o.x, keep);
+      lanes::store(ofn + k, o.F_jkr, keep);
+      lanes::store(ofd + k, o.F_damp, keep);
+      lanes::store3(ofx + k, ofy + k, ofz + k, o.force_a, keep);
+      lanes::store3(otax + k, otay + k, otaz + k, o.torque_a, keep);
+      lanes::store3(otbx + k, otby + k, otbz + k, o.torque_b, keep);
+      lanes::store(phi + k, st.phi, keep);
+      if (lanes::stdx::any_of(o.moved)) {  // MODEL §4.5 corrections moved some pointers
+        const Mask moved = keep && o.moved;
+        lanes::store3(bax + k, bay + k, baz + k, st.body_a, moved);
+        lanes::store3(bbx + k, bby + k, bbz + k, st.body_b, moved);
       }
-      if (o.lost.pointers_moved) {  // rare: write the corrected pointers back
-        bax[k] = st.body_a.x; bay[k] = st.body_a.y; baz[k] = st.body_a.z;
-        bbx[k] = st.body_b.x; bby[k] = st.body_b.y; bbz[k] = st.body_b.z;
-      }
-      phi[k] = st.phi;
-      npx[k] = st.n_prev.x; npy[k] = st.n_prev.y; npz[k] = st.n_prev.z;
-      ofn[k] = o.F_jkr;
-      ofd[k] = o.F_damp;
-      ofx[k] = o.force_a.x; ofy[k] = o.force_a.y; ofz[k] = o.force_a.z;
-      otax[k] = o.torque_a.x; otay[k] = o.torque_a.y; otaz[k] = o.torque_a.z;
-      otbx[k] = o.torque_b.x; otby[k] = o.torque_b.y; otbz[k] = o.torque_b.z;
-      s.virial_jkr += o.d * o.F_jkr;
-      s.virial_damp += o.d * o.F_damp;
-      s.force_jkr += o.F_jkr;
-      if (o.x > 0) { s.force_positive += o.F_jkr; ++s.n_positive; }
-      s.roll += o.lost.roll;
-      s.slide += o.lost.slide;
-      s.twist += o.lost.twist;
-      s.damp += o.F_damp * o.F_damp * inv_damp * damping_dt;  // c v_n² Δt
+      lanes::store3(npx + k, npy + k, npz + k, st.n_prev, keep);
+      lanes::stdx::where(keep, virial_jkr) += o.d * o.F_jkr;
+      lanes::stdx::where(keep, virial_damp) += o.d * o.F_damp;
+      lanes::stdx::where(keep, force_jkr) += o.F_jkr;
+      const Mask positive = keep && o.x > 0.0;
+      lanes::stdx::where(positive, force_positive) += o.F_jkr;
+      n_positive += lanes::stdx::popcount(positive);
+      lanes::stdx::where(keep, damp) += o.F_damp * o.F_damp * inv_damp * damping_dt;  // c v_n² Δt
+      lanes::stdx::where(keep, roll) += o.roll;
+      lanes::stdx::where(keep, slide) += o.slide;
+      lanes::stdx::where(keep, twist) += o.twist;
+      if (lanes::stdx::any_of(o.scalar)) [[unlikely]]
+        for (std::int64_t i = 0; i < kLanes; ++i)
+          if (o.scalar[i]) flagged[n_flagged++] = k + i;
     }
+    }
+    ForcePassSums rare;
+    for (std::size_t f = 0; f < n_flagged; ++f)
+      evaluate_slot(laws.at(flagged[f]), p, c, dom.image_rule(), Ldot, inv_damp, damping_dt, flagged[f], out, rare);
+    for (; k < end; ++k) evaluate_slot(laws.at(k), p, c, dom.image_rule(), Ldot, inv_damp, damping_dt, k, out, rare);  // the last block's tail
+    ForcePassSums s;
+    s.virial_jkr = lanes::stdx::reduce(virial_jkr);
+    s.virial_damp = lanes::stdx::reduce(virial_damp);
+    s.force_jkr = lanes::stdx::reduce(force_jkr);
+    s.force_positive = lanes::stdx::reduce(force_positive);
+    s.n_positive = n_positive;
+    s.damp = lanes::stdx::reduce(damp);
+    s.roll = lanes::stdx::reduce(roll);
+    s.slide = lanes::stdx::reduce(slide);
+    s.twist = lanes::stdx::reduce(twist);
+    s += rare;
     return s;
   });
 }

@@ -26,8 +26,15 @@ struct ForcePassSums {
 // `damping_dt` is the step over which the damping dissipation F_D²/c Δt is booked. Slots from
 // `first_new` on were created in this step: their twist does not advance (MODEL §4.3: all
 // three displacements are zero at creation). The pass's sums are added, block by block, to `init`.
+// Contacts go through the vector kernel (kernels/contact_kernel_lanes.hpp) W at a time; the
+// lanes it flags, and the tail of the last block, through the scalar kernel.
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init);
+
+// The same pass with every contact through the scalar kernel (kernels/contact_kernel.hpp): the
+// reference the vector pass is tested and benchmarked against.
+ForcePassSums evaluate_contacts_scalar(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
+                                       double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init);
 
 // For particle k the entries [start[k], start[k+1]) are 2 slot + side (0: end a, 1: end b),
 // in slot order: a fixed summation order per particle.

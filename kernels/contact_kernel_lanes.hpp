@@ -1,0 +1,155 @@
+#pragma once
+// The contact kernel of contact_kernel.hpp for W contacts at once: JKR from
+// the y(x) table + damping along n_c, the twist update and the three springs (MODEL §2-§4).
+// The inelastic corrections of MODEL §4.5 are applied in the lanes, masked. A lane whose
+// contact breaks (x < x_break), whose x lies past the table, or whose compression is not a
+// number is flagged in `LaneOutput::scalar` and its results must be discarded: the caller
+// sends that contact through the scalar kernel from its unchanged state. Same operations in the same order as
+// the scalar kernel, so an unflagged lane agrees with it to round-off (tests/test_simd_kernel.cpp).
+#include "contact_kernel.hpp"
+#include "simd_lanes.hpp"
+
+namespace dustdem::lanes {
+
+template <class V>
+struct LaneInput {
+  Vec3Lanes<V> r;          // x_a − x_b − s L (minimum image) [m]
+  Vec3Lanes<V> v;          // v_a − v_b − s L̇ [m/s]
+  Vec3Lanes<V> w_a, w_b;   // angular velocities (half step) [rad/s]
+  QuatLanes<V> q_a, q_b;   // orientations (body -> lab)
+  V dt;                    // the twist's Δt: 0 for a contact made in this step (MODEL §4.3)
+};
+
+template <class V>
+struct LaneState {         // advanced in registers; stored by the caller for unflagged lanes
+  Vec3Lanes<V> body_a, body_b;
+  V phi;
+  Vec3Lanes<V> n_prev;
+};
+
+template <class V>
+struct LaneOutput {
+  Vec3Lanes<V> force_a, torque_a, torque_b;
+  V d, x, F_jkr, F_damp;
+  V roll = 0, slide = 0, twist = 0;  // energy removed by the MODEL §4.5 limits [J]
+  typename V::mask_type moved;       // lanes whose body pointers were corrected (store them)
+  typename V::mask_type scalar;      // lanes to redo with the scalar kernel
+};
+
+// tangential::detail::move_pointers in the lanes of `active`: the pointers move so the
+// displacement u sits at u_crit; lanes where |c| is zero are dropped from `active`.
+template <class V>
+[[gnu::always_inline]] inline void move_pointers_lanes(typename V::mask_type& active, const Vec3Lanes<V>& u, double u_crit, double two_ell,
+                                                       double s, Vec3Lanes<V>& n_i, Vec3Lanes<V>& n_j) {
+  const Vec3Lanes<V> c = (1.0 - u_crit / stdx::sqrt(dot(u, u))) * u;
+  const V cn = stdx::sqrt(dot(c, c));
+  active = active && cn > 0.0;
+  const Vec3Lanes<V> ch = (1.0 / cn) * c;
+  const V ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
+  const V aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
+  const Vec3Lanes<V> mi = n_i - (ai / two_ell) * c, mj = n_j + (s * aj / two_ell) * c;
+  const Vec3Lanes<V> new_i = (1.0 / stdx::sqrt(dot(mi, mi))) * mi, new_j = (1.0 / stdx::sqrt(dot(mj, mj))) * mj;
+  where3(active, n_i, new_i);
+  where3(active, n_j, new_j);
+}
+
+// tangential::apply_inelastic_limits in the lanes of `active` (MODEL §4.5): sliding, then
+// rolling, then the symmetric twist clamp; the energy each spring loses goes to `out`.
+template <class V>
+[[gnu::always_inline]] inline void apply_inelastic_limits_lanes(const tangential::Params& p, const typename V::mask_type& active,
+                                                                const Vec3Lanes<V>& n_c, Vec3Lanes<V>& n_i, Vec3Lanes<V>& n_j, V& phi,
+                                                                LaneOutput<V>& out) {
+  const Vec3Lanes<V> dn = n_i - n_j;
+  const Vec3Lanes<V> zeta = p.r1 * (dn - dot(dn, n_c) * n_c);
+  typename V::mask_type slide = active && dot(zeta, zeta) > p.zeta_crit * p.zeta_crit;
+  if (stdx::any_of(slide)) {
+    move_pointers_lanes(slide, zeta, p.zeta_crit, 2.0 * p.r1, +1.0, n_i, n_j);
+    const Vec3Lanes<V> dn2 = n_i - n_j;
+    const Vec3Lanes<V> zeta2 = p.r1 * (dn2 - dot(dn2, n_c) * n_c);
+    stdx::where(slide, out.slide) = 0.5 * p.k_s * dot(zeta, zeta) - 0.5 * p.k_s * dot(zeta2, zeta2);
+  }
+  const Vec3Lanes<V> xi = p.R * (n_i + n_j);
+  typename V::mask_type roll = active && dot(xi, xi) > p.xi_crit * p.xi_crit;
+  if (stdx::any_of(roll)) {
+    move_pointers_lanes(roll, xi, p.xi_crit, 2.0 * p.R, -1.0, n_i, n_j);
+    const Vec3Lanes<V> xi2 = p.R * (n_i + n_j);
+    stdx::where(roll, out.roll) = 0.5 * p.k_r * dot(xi, xi) - 0.5 * p.k_r * dot(xi2, xi2);
+  }
+  const typename V::mask_type twist = active && stdx::abs(phi) > p.phi_crit;
+  if (stdx::any_of(twist)) {
+    const V before = 0.5 * p.k_t * phi * phi;
+    V clamped = stdx::copysign(V(p.phi_crit), phi);
+    stdx::where(twist, phi) = clamped;
+    stdx::where(twist, out.twist) = before - 0.5 * p.k_t * phi * phi;
+  }
+  out.moved = slide || roll;
+}
+
+// MODEL §2: z(x) from the y(x) table of jkr::YTable (the same Hermite cubic as
+// YTable::interpolate); x must lie in [x_break, x_max] (other lanes are flagged and clamped).
+template <class V>
+[[gnu::always_inline]] inline V jkr_z_lanes(const jkr::YTable::Coefficients& c, double inv_h, int last, V x) {
+  using I = IndicesFor<V>;
+  const V u = x - jkr::x_break_value;
+  V u_pos = u;
+  stdx::where(u < 0.0, u_pos) = 0.0;
+  const V s = stdx::sqrt(u_pos) * inv_h;
+  I k = stdx::static_simd_cast<I>(s);
+  stdx::where(k > last, k) = last;
+  const V t = s - stdx::static_simd_cast<V>(k);
+  const V y = gather<V>(c.c0, k) + t * (gather<V>(c.c1, k) + t * (gather<V>(c.c2, k) + t * gather<V>(c.c3, k)));
+  const V y3 = y * y * y;  // jkr::z_of_y
+  return 4.0 * (y3 * y3 - y3);
+}
+
+template <class V>
+[[gnu::always_inline]] inline LaneOutput<V> evaluate_contact_lanes(const ContactLaw& law, const LaneInput<V>& in, LaneState<V>& st) {
+  const tangential::Params& p = law.springs;
+  const jkr::YTable& table = *law.normal.table;
+  LaneOutput<V> out;
+  const V d = stdx::sqrt(dot(in.r, in.r));
+  out.d = d;
+  out.x = (law.normal.two_r1 - d) * law.normal.inv_delta0;  // JkrNormalLaw::compression
+  // MODEL §2 breaking and the table's range; the negated compare also catches NaN.
+  out.scalar = !(out.x >= jkr::x_break && out.x <= table.x_max());
+  V x_in_table = out.x;
+  stdx::where(out.scalar, x_in_table) = 0.0;  // flagged lanes: any in-range value, discarded
+  const Vec3Lanes<V> n_c = (1.0 / d) * in.r;
+  out.F_jkr = law.normal.Fc * jkr_z_lanes<V>(table.coefficients(), table.inv_h(),
+                                             table.last_interval(), x_in_table);
+  out.F_damp = -law.damping * dot(in.v, n_c);  // MODEL §3, damping::normal_force
+  // MODEL §4.3 twisting, with ω^{n+1/2} and the mid-step normal (tangential::twist_increment).
+  const Vec3Lanes<V> mid = st.n_prev + n_c;
+  st.phi = st.phi + in.dt * dot(in.w_a - in.w_b, (1.0 / stdx::sqrt(dot(mid, mid))) * mid);
+  st.n_prev = n_c;
+  Vec3Lanes<V> n_a = rotate_vector(in.q_a, st.body_a), n_b = rotate_vector(in.q_b, st.body_b);
+  out.moved = typename V::mask_type(false);
+  if (law.inelastic) {  // MODEL §4.5, tangential::beyond_limits, then the corrections
+    const Vec3Lanes<V> dn = n_a - n_b;
+    const Vec3Lanes<V> zeta = p.r1 * (dn - dot(dn, n_c) * n_c);
+    const Vec3Lanes<V> xi = p.R * (n_a + n_b);
+    const typename V::mask_type beyond = !out.scalar && (dot(zeta, zeta) > p.zeta_crit * p.zeta_crit ||
+                                                         dot(xi, xi) > p.xi_crit * p.xi_crit || stdx::abs(st.phi) > p.phi_crit);
+    if (stdx::any_of(beyond)) {
+      apply_inelastic_limits_lanes(p, beyond, n_c, n_a, n_b, st.phi, out);
+      // MODEL §4.5 step 4: the corrected pointers back to the body frame.
+      const QuatLanes<V> qa_inv{in.q_a.w, -in.q_a.x, -in.q_a.y, -in.q_a.z}, qb_inv{in.q_b.w, -in.q_b.x, -in.q_b.y, -in.q_b.z};
+      where3(out.moved, st.body_a, rotate_vector(qa_inv, n_a));
+      where3(out.moved, st.body_b, rotate_vector(qb_inv, n_b));
+    }
+  }
+  // MODEL §4.4 spring forces and torques (tangential::spring_forces).
+  const Vec3Lanes<V> dn = n_a - n_b;
+  const V dn_c = dot(dn, n_c);
+  const Vec3Lanes<V> zeta = p.r1 * (dn - dn_c * n_c);
+  const Vec3Lanes<V> xi = p.R * (n_a + n_b);
+  const Vec3Lanes<V> force_t = (p.k_s * (p.r1 / d) * dn_c) * zeta;
+  const Vec3Lanes<V> t_roll = (-p.k_r * p.R) * cross(n_a, xi);
+  const Vec3Lanes<V> t_twist = (-p.k_t * st.phi) * n_c;
+  out.torque_a = (-p.k_s * p.r1) * cross(n_a, zeta) + t_roll + t_twist;
+  out.torque_b = (p.k_s * p.r1) * cross(n_b, zeta) - t_roll - t_twist;
+  out.force_a = (out.F_jkr + out.F_damp) * n_c + force_t;
+  return out;
+}
+
+}  // namespace dustdem::lanes

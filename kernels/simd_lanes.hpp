@@ -1,0 +1,114 @@
+#pragma once
+// The vocabulary of the vectorised contact kernel: W contacts at a time ("lanes") as values of
+// GCC's std::experimental::simd. The width is the build's: 8 doubles with AVX-512, 4 with AVX2,
+// 2 with the portable SSE2 baseline; the same source serves every width, and the scalar kernel
+// (contact_kernel.hpp) stays the reference it is tested against (tests/test_simd_kernel.cpp).
+#include <cstdint>
+#include <type_traits>
+// GCC 12 warns "may be used uninitialized" inside its own AVX-512 intrinsics (the undefined
+// pass-through register of the unmasked forms, GCC bug 105593, fixed in GCC 13): silenced for
+// these system headers only.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#include <experimental/simd>
+#if defined(__AVX512F__)
+#include <immintrin.h>
+#endif
+#pragma GCC diagnostic pop
+
+namespace dustdem::lanes {
+
+namespace stdx = std::experimental;
+
+// The build's native width, and the matching 32-bit index vector (particle and table indices).
+using Doubles = stdx::native_simd<double>;
+template <class V>
+using IndicesFor = stdx::rebind_simd_t<std::int32_t, V>;
+
+// V of base[index[i]], lane by lane: the compiler emits scalar loads and inserts, measured
+// faster on this machine (AMD EPYC, AVX-512) than one vgatherdpd: contact forces 19 vs
+// 23 ns per particle-step on the 2^14 start of compression (bench/RESULTS.md, session 5).
+template <class V>
+[[gnu::always_inline]] inline V gather(const double* __restrict base, const IndicesFor<V>& index) {
+  return V([&](auto i) { return base[index[i]]; });
+}
+
+// floor of every lane.
+template <class V>
+[[gnu::always_inline]] inline V floor(const V& v) {
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<V, stdx::native_simd<double>> && V::size() == 8) {
+    const __m512d x = static_cast<__m512d>(v);
+    return V(_mm512_mask_roundscale_pd(x, 0xFF, x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
+  }
+#endif
+  return stdx::floor(v);
+}
+
+// Three components of W lanes, with the arithmetic the kernel needs (mirrors vec3.hpp: same
+// operations in the same order, so a lane and the scalar kernel round alike).
+template <class V>
+struct Vec3Lanes {
+  using value_type = V;
+  V x, y, z;
+};
+
+template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> operator+(const Vec3Lanes<V>& a, const Vec3Lanes<V>& b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
+template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> operator-(const Vec3Lanes<V>& a, const Vec3Lanes<V>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
+template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> operator*(const typename Vec3Lanes<V>::value_type& s, const Vec3Lanes<V>& a) { return {s * a.x, s * a.y, s * a.z}; }
+// vec3.hpp's mul_add and dot, lane by lane.
+template <class V>
+[[gnu::always_inline]] inline V mul_add(const V& a, const V& b, const V& c) {
+#if defined(__FMA__)
+  return stdx::fma(a, b, c);
+#else
+  return a * b + c;
+#endif
+}
+template <class V> [[gnu::always_inline]] inline V dot(const Vec3Lanes<V>& a, const Vec3Lanes<V>& b) { return mul_add(a.z, b.z, mul_add(a.y, b.y, a.x * b.x)); }
+template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> cross(const Vec3Lanes<V>& a, const Vec3Lanes<V>& b) {
+  return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
+}
+
+// v ← u in the lanes of `m`.
+template <class V>
+[[gnu::always_inline]] inline void where3(const typename V::mask_type& m, Vec3Lanes<V>& v, const Vec3Lanes<V>& u) {
+  stdx::where(m, v.x) = u.x;
+  stdx::where(m, v.y) = u.y;
+  stdx::where(m, v.z) = u.z;
+}
+
+template <class V>
+struct QuatLanes {
+  V w, x, y, z;
+};
+
+// R(q) v as quaternion.hpp's rotate_vector: t = 2 q⃗ × v, v' = v + w t + q⃗ × t.
+template <class V>
+[[gnu::always_inline]] inline Vec3Lanes<V> rotate_vector(const QuatLanes<V>& q, const Vec3Lanes<V>& v) {
+  const Vec3Lanes<V> u{q.x, q.y, q.z};
+  const Vec3Lanes<V> t = V(2.0) * cross(u, v);
+  return v + q.w * t + cross(u, t);
+}
+
+// Loads and stores of W consecutive slots.
+template <class V>
+[[gnu::always_inline]] inline V load(const double* p) { return V(p, stdx::element_aligned); }
+template <class V>
+[[gnu::always_inline]] inline void store(double* p, const V& v, const typename V::mask_type& keep) {
+  stdx::where(keep, v).copy_to(p, stdx::element_aligned);
+}
+template <class V>
+[[gnu::always_inline]] inline Vec3Lanes<V> gather3(const double* x, const double* y, const double* z, const IndicesFor<V>& i) {
+  return {gather<V>(x, i), gather<V>(y, i), gather<V>(z, i)};
+}
+template <class V>
+[[gnu::always_inline]] inline Vec3Lanes<V> load3(const double* x, const double* y, const double* z) { return {load<V>(x), load<V>(y), load<V>(z)}; }
+template <class V>
+[[gnu::always_inline]] inline void store3(double* x, double* y, double* z, const Vec3Lanes<V>& v, const typename V::mask_type& keep) {
+  store(x, v.x, keep);
+  store(y, v.y, keep);
+  store(z, v.z, keep);
+}
+
+}  // namespace dustdem::lanes

@@ -1,0 +1,259 @@
+// The vector contact kernel (kernels/contact_kernel_lanes.hpp) and the vector pass against the
+// scalar reference (kernels/contact_kernel.hpp, evaluate_contacts_scalar), on random contacts of
+// every kind: ordinary, past the sliding, rolling and twisting limits, just above x_break,
+// breaking, past the y(x) table, made in this step, across the periodic boundary.
+// Agreement: ≤ 1e-12 relative per value, with a floor of 1e-12 of the largest magnitude of that
+// quantity in the set (a component that cancels to ~0 cannot be compared relatively).
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+#include "contact_kernel_lanes.hpp"
+#include "engine/contact_force_pass.hpp"
+#include "model/material.hpp"
+
+using namespace dustdem;
+
+namespace {
+
+enum class Kind { Ordinary, Sliding, Rolling, Twisting, NearBreak, Breaking, PastTable, Count };
+
+struct Setup {
+  Material mat = Material::from(Material::preset("ice"));
+  jkr::YTable table;
+  ContactLaw law;
+  Setup() {
+    law.normal = {2 * mat.r1, mat.delta0, 1.0 / mat.delta0, mat.Fc, &table};
+    law.damping = 0.1 * mat.m / mat.tc;
+    law.dt = 0.1 * mat.tc;
+    law.springs = mat.tangential_params();
+    law.inelastic = true;
+  }
+};
+
+// A random unit vector, and one perpendicular to n.
+Vec3 random_unit(std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  return normalized(Vec3{g(rng), g(rng), g(rng)});
+}
+Vec3 perpendicular(std::mt19937_64& rng, Vec3 n) {
+  const Vec3 u = random_unit(rng);
+  return normalized(u - dot(u, n) * n);
+}
+Quat random_rotation(std::mt19937_64& rng) {
+  std::normal_distribution<double> g;
+  return normalized(Quat{g(rng), g(rng), g(rng), g(rng)});
+}
+
+// One contact of the given kind: the pair vector, velocities, orientations and spring state.
+struct RandomContact {
+  ContactInput in;
+  ContactState st;
+};
+
+RandomContact make_contact(const Setup& s, Kind kind, std::mt19937_64& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0), pos(0.0, 1.0);
+  const tangential::Params& p = s.law.springs;
+  double x = -0.7 + 3.7 * pos(rng);
+  if (kind == Kind::NearBreak) x = jkr::x_break + 1e-3 * std::pow(pos(rng), 6.0);
+  if (kind == Kind::Breaking) x = jkr::x_break - 1e-6 - 0.5 * pos(rng);
+  if (kind == Kind::PastTable) x = s.table.x_max() + 1 + 5 * pos(rng);
+  const Vec3 n_c = random_unit(rng);
+  RandomContact c;
+  c.in.r = (2 * s.mat.r1 - x * s.mat.delta0) * n_c;
+  const double v_scale = s.mat.delta0 / s.mat.tc, w_scale = 0.01 / s.mat.tc;
+  c.in.v = Vec3{u(rng), u(rng), u(rng)} * v_scale;
+  c.in.w_a = Vec3{u(rng), u(rng), u(rng)} * w_scale;
+  c.in.w_b = Vec3{u(rng), u(rng), u(rng)} * w_scale;
+  c.in.q_a = random_rotation(rng);
+  c.in.q_b = random_rotation(rng);
+  // Lab pointers n_a = −n_c + e_a, n_b = n_c + e_b: e_a = −e_b slides, e_a = e_b rolls.
+  const Vec3 t = perpendicular(rng, n_c);
+  double slide = 0.3 * pos(rng) * p.zeta_crit / (2 * p.r1), roll = 0.3 * pos(rng) * p.xi_crit / (2 * p.R);
+  if (kind == Kind::Sliding) slide = (1.2 + pos(rng)) * p.zeta_crit / (2 * p.r1);
+  if (kind == Kind::Rolling) roll = (1.2 + pos(rng)) * p.xi_crit / (2 * p.R);
+  const Vec3 t2 = perpendicular(rng, n_c);
+  const Vec3 n_a = normalized(-1.0 * n_c + slide * t + roll * t2), n_b = normalized(n_c - slide * t + roll * t2);
+  c.st.body_a = rotate_vector_inverse(c.in.q_a, n_a);
+  c.st.body_b = rotate_vector_inverse(c.in.q_b, n_b);
+  c.st.phi = (kind == Kind::Twisting ? 1.5 + 0.5 * pos(rng) : 0.5 * u(rng)) * p.phi_crit * (u(rng) < 0 ? -1 : 1);
+  c.st.n_prev = normalized(n_c + 1e-3 * perpendicular(rng, n_c));
+  return c;
+}
+
+void check_close(double a, double b, double floor, std::string_view what, std::size_t k) {
+  const double tol = 1e-12 * std::max({std::fabs(a), std::fabs(b), floor});
+  INFO(what << " of contact " << k << ": " << a << " vs " << b);
+  CHECK(std::fabs(a - b) <= tol);
+}
+
+// The largest magnitude of a quantity over a set: the floor of its comparisons.
+template <class F>
+double largest(std::size_t n, F&& f) {
+  double m = 0;
+  for (std::size_t k = 0; k < n; ++k) m = std::max(m, std::fabs(f(k)));
+  return m;
+}
+
+// Lane kernel of width V::size() against the scalar kernel, contact by contact.
+template <class V>
+void compare_lanes_with_scalar() {
+  Setup s;
+  std::mt19937_64 rng(20261216);
+  constexpr std::size_t W = V::size();
+  const std::size_t groups = 64, n = groups * W;
+  std::vector<RandomContact> cs;
+  for (std::size_t k = 0; k < n; ++k) cs.push_back(make_contact(s, static_cast<Kind>(rng() % static_cast<unsigned>(Kind::Count)), rng));
+  std::vector<ContactOutput> ref(n);
+  std::vector<ContactState> ref_state(n);
+  std::vector<lanes::LaneOutput<V>> got(groups);
+  std::vector<lanes::LaneState<V>> got_state(groups);
+  for (std::size_t k = 0; k < n; ++k) {
+    ref_state[k] = cs[k].st;
+    ref[k] = evaluate_contact(s.law, cs[k].in, ref_state[k]);
+  }
+  for (std::size_t g = 0; g < groups; ++g) {
+    auto lane = [&](auto f) { return V([&](auto i) { return f(cs[g * W + i]); }); };
+    auto lane3 = [&](auto f) {
+      return lanes::Vec3Lanes<V>{lane([&](const RandomContact& c) { return f(c).x; }), lane([&](const RandomContact& c) { return f(c).y; }),
+                                 lane([&](const RandomContact& c) { return f(c).z; })};
+    };
+    auto quat = [&](auto f) {
+      return lanes::QuatLanes<V>{lane([&](const RandomContact& c) { return f(c).w; }), lane([&](const RandomContact& c) { return f(c).x; }),
+                                 lane([&](const RandomContact& c) { return f(c).y; }), lane([&](const RandomContact& c) { return f(c).z; })};
+    };
+    const lanes::LaneInput<V> in{lane3([](const RandomContact& c) { return c.in.r; }), lane3([](const RandomContact& c) { return c.in.v; }),
+                                 lane3([](const RandomContact& c) { return c.in.w_a; }), lane3([](const RandomContact& c) { return c.in.w_b; }),
+                                 quat([](const RandomContact& c) { return c.in.q_a; }), quat([](const RandomContact& c) { return c.in.q_b; }),
+                                 V(s.law.dt)};
+    got_state[g] = {lane3([](const RandomContact& c) { return c.st.body_a; }), lane3([](const RandomContact& c) { return c.st.body_b; }),
+                    lane([](const RandomContact& c) { return c.st.phi; }), lane3([](const RandomContact& c) { return c.st.n_prev; })};
+    got[g] = lanes::evaluate_contact_lanes(s.law, in, got_state[g]);
+  }
+  const double F = largest(n, [&](std::size_t k) { return norm(ref[k].force_a); });
+  const double T = largest(n, [&](std::size_t k) { return std::max(norm(ref[k].torque_a), norm(ref[k].torque_b)); });
+  const double Fd = largest(n, [&](std::size_t k) { return ref[k].F_damp; });
+  const double E = largest(n, [&](std::size_t k) { return ref[k].lost.roll + ref[k].lost.slide + ref[k].lost.twist; });
+  std::size_t flagged = 0, corrected = 0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const auto& o = got[k / W];
+    const auto& st = got_state[k / W];
+    const auto i = static_cast<int>(k % W);
+    const bool scalar_path = ref[k].broken || ref[k].x > s.table.x_max();
+    INFO("contact " << k);
+    REQUIRE(static_cast<bool>(o.scalar[i]) == scalar_path);  // the rare paths, and only they, are flagged
+    check_close(o.d[i], ref[k].d, s.mat.r1, "d", k);
+    check_close(o.x[i], ref[k].x, 1.0, "x", k);
+    if (scalar_path) { ++flagged; continue; }
+    check_close(o.F_jkr[i], ref[k].F_jkr, s.mat.Fc, "F_jkr", k);
+    check_close(o.F_damp[i], ref[k].F_damp, Fd, "F_damp", k);
+    check_close(o.force_a.x[i], ref[k].force_a.x, F, "force x", k);
+    check_close(o.force_a.y[i], ref[k].force_a.y, F, "force y", k);
+    check_close(o.force_a.z[i], ref[k].force_a.z, F, "force z", k);
+    check_close(o.torque_a.x[i], ref[k].torque_a.x, T, "torque a x", k);
+    check_close(o.torque_a.y[i], ref[k].torque_a.y, T, "torque a y", k);
+    check_close(o.torque_a.z[i], ref[k].torque_a.z, T, "torque a z", k);
+    check_close(o.torque_b.x[i], ref[k].torque_b.x, T, "torque b x", k);
+    check_close(o.torque_b.y[i], ref[k].torque_b.y, T, "torque b y", k);
+    check_close(o.torque_b.z[i], ref[k].torque_b.z, T, "torque b z", k);
+    check_close(o.roll[i], ref[k].lost.roll, E, "rolling loss", k);
+    check_close(o.slide[i], ref[k].lost.slide, E, "sliding loss", k);
+    check_close(o.twist[i], ref[k].lost.twist, E, "twisting loss", k);
+    CHECK(static_cast<bool>(o.moved[i]) == ref[k].lost.pointers_moved);
+    corrected += ref[k].lost.pointers_moved || ref[k].lost.twist > 0;
+    check_close(st.phi[i], ref_state[k].phi, s.law.springs.phi_crit, "phi", k);
+    check_close(st.body_a.x[i], ref_state[k].body_a.x, 1.0, "body_a x", k);
+    check_close(st.body_a.y[i], ref_state[k].body_a.y, 1.0, "body_a y", k);
+    check_close(st.body_a.z[i], ref_state[k].body_a.z, 1.0, "body_a z", k);
+    check_close(st.body_b.x[i], ref_state[k].body_b.x, 1.0, "body_b x", k);
+    check_close(st.body_b.y[i], ref_state[k].body_b.y, 1.0, "body_b y", k);
+    check_close(st.body_b.z[i], ref_state[k].body_b.z, 1.0, "body_b z", k);
+    check_close(st.n_prev.x[i], ref_state[k].n_prev.x, 1.0, "n_prev x", k);
+  }
+  // The set holds every kind: flagged lanes and lanes corrected in vector form.
+  CHECK(flagged > n / 10);
+  CHECK(corrected > n / 10);
+}
+
+}  // namespace
+
+TEST_CASE("vector kernel lanes agree with the scalar kernel (native width and narrower)") {
+  SUBCASE("native") { compare_lanes_with_scalar<lanes::Doubles>(); }
+  SUBCASE("4 lanes (AVX2 width)") { compare_lanes_with_scalar<lanes::stdx::fixed_size_simd<double, 4>>(); }
+  SUBCASE("2 lanes (SSE2 width)") { compare_lanes_with_scalar<lanes::stdx::fixed_size_simd<double, 2>>(); }
+  SUBCASE("1 lane") { compare_lanes_with_scalar<lanes::stdx::simd<double, lanes::stdx::simd_abi::scalar>>(); }
+}
+
+TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, sums, broken flags") {
+  Setup s;
+  std::mt19937_64 rng(7);
+  const std::size_t nc = 1003;  // four blocks and a tail that is not a whole group of lanes
+  const double L = 200 * s.mat.r1;
+  Particles p;
+  p.resize(2 * nc);
+  ContactMap c;
+  std::uniform_real_distribution<double> pos(-0.5, 0.5);
+  for (std::size_t k = 0; k < nc; ++k) {
+    const RandomContact rc = make_contact(s, static_cast<Kind>(rng() % static_cast<unsigned>(Kind::Count)), rng);
+    const auto a = static_cast<std::int32_t>(2 * k), b = static_cast<std::int32_t>(2 * k + 1);
+    // Every fifth pair straddles the periodic boundary (minimum image and the L̇ s term).
+    const Vec3 xb = k % 5 == 0 ? Vec3{0.5 * L - 1e-7, pos(rng) * L, pos(rng) * L} : Vec3{pos(rng) * L, pos(rng) * L, pos(rng) * L} * 0.9;
+    Vec3 xa = xb + rc.in.r;
+    xa = xa - L * Vec3{std::floor(xa.x / L + 0.5), std::floor(xa.y / L + 0.5), std::floor(xa.z / L + 0.5)};
+    const Vec3 va = 0.5 * rc.in.v, vb = -0.5 * rc.in.v;
+    for (const auto& [i, x, v, w, q] : {std::tuple{a, xa, va, rc.in.w_a, rc.in.q_a}, std::tuple{b, xb, vb, rc.in.w_b, rc.in.q_b}}) {
+      p.x[i] = x.x; p.y[i] = x.y; p.z[i] = x.z;
+      p.vx[i] = v.x; p.vy[i] = v.y; p.vz[i] = v.z;
+      p.wx[i] = w.x; p.wy[i] = w.y; p.wz[i] = w.z;
+      p.qw[i] = q.w; p.qx[i] = q.x; p.qy[i] = q.y; p.qz[i] = q.z;
+    }
+    c.insert(pair_key(a, b), a, b, rc.st.body_a, rc.st.body_b, rc.st.phi, rc.st.n_prev);
+  }
+  const Domain dom(PeriodicBox{L, 1e-5, s.mat.tc}, L, 2048);
+  const double Ldot = -2e-5 * L / s.mat.tc;
+  const std::size_t first_new = nc - 40;  // the last 40 slots were made in this step
+  ContactMap c_ref = c, c_vec = c;
+  SlotOutputs o_ref, o_vec;
+  ForcePassSums init;
+  init.roll = 1e-20;  // running sums continue
+  const ForcePassSums ref = evaluate_contacts_scalar(s.law, p, c_ref, dom, Ldot, s.law.dt, first_new, o_ref, init);
+  const ForcePassSums vec = evaluate_contacts(s.law, p, c_vec, dom, Ldot, s.law.dt, first_new, o_vec, init);
+  REQUIRE(ref.broken > 0);
+  CHECK(vec.broken == ref.broken);
+  CHECK(vec.n_positive == ref.n_positive);
+  CHECK(o_vec.broken == o_ref.broken);
+  for (const auto& f : kSlotOutputFields) {
+    const auto& a = o_ref.*f.member;
+    const auto& b = o_vec.*f.member;
+    const double floor = largest(nc, [&](std::size_t k) { return a[k]; });
+    for (std::size_t k = 0; k < nc; ++k) check_close(b[k], a[k], floor, f.name, k);
+  }
+  for (const auto& f : kContactFields) {
+    const auto& a = c_ref.*f.member;
+    const auto& b = c_vec.*f.member;
+    const double floor = largest(nc, [&](std::size_t k) { return a[k]; });
+    for (std::size_t k = 0; k < nc; ++k) check_close(b[k], a[k], floor, f.name, k);
+  }
+  // Sums are added in another order: compared to 1e-12 of the sum of the magnitudes.
+  auto abs_sum = [&](auto f) {
+    double t = 0;
+    for (std::size_t k = 0; k < nc; ++k) t += std::fabs(f(k));
+    return t;
+  };
+  check_close(vec.virial_jkr, ref.virial_jkr, abs_sum([&](std::size_t k) { return o_ref.d[k] * o_ref.F_jkr[k]; }), "virial_jkr", 0);
+  check_close(vec.virial_damp, ref.virial_damp, abs_sum([&](std::size_t k) { return o_ref.d[k] * o_ref.F_damp[k]; }), "virial_damp", 0);
+  check_close(vec.force_jkr, ref.force_jkr, abs_sum([&](std::size_t k) { return o_ref.F_jkr[k]; }), "force_jkr", 0);
+  check_close(vec.force_positive, ref.force_positive, abs_sum([&](std::size_t k) { return o_ref.F_jkr[k]; }), "force_positive", 0);
+  check_close(vec.damp, ref.damp, ref.damp, "damping loss", 0);
+  check_close(vec.roll, ref.roll, ref.roll, "rolling loss", 0);
+  check_close(vec.slide, ref.slide, ref.slide, "sliding loss", 0);
+  check_close(vec.twist, ref.twist, ref.twist, "twisting loss", 0);
+  CHECK(ref.slide > 0);
+  CHECK(ref.roll > 1e-20);
+  CHECK(ref.twist > 0);
+}
