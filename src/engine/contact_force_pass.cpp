@@ -250,22 +250,37 @@ void GatherIndex::build(const ContactMap& c, std::size_t n) {
 double GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& dom) const {
   const auto n = static_cast<std::int64_t>(p.size());
   double t2max = 0;
+  const std::int64_t* __restrict start = start_.data();
+  const std::int64_t* __restrict entries = entries_.data();
+  const double* __restrict fx = out.fx.data();
+  const double* __restrict fy = out.fy.data();
+  const double* __restrict fz = out.fz.data();
+  const double* const torque[2][3] = {{out.tax.data(), out.tay.data(), out.taz.data()}, {out.tbx.data(), out.tby.data(), out.tbz.data()}};
+  double* __restrict pfx = p.fx.data();
+  double* __restrict pfy = p.fy.data();
+  double* __restrict pfz = p.fz.data();
+  double* __restrict ptx = p.tx.data();
+  double* __restrict pty = p.ty.data();
+  double* __restrict ptz = p.tz.data();
 #pragma omp parallel for schedule(static) reduction(max : t2max) if (dom.parallel(n))
   for (std::int64_t k = 0; k < n; ++k) {
-    Vec3 f, t;
-    for (std::int64_t e = start_[k]; e < start_[k + 1]; ++e) {
-      const auto s = static_cast<std::size_t>(entries_[e] >> 1);
-      if (entries_[e] & 1) {  // side b
-        f -= out.force(s);
-        t += out.torque_b(s);
-      } else {
-        f += out.force(s);
-        t += out.torque_a(s);
-      }
+    double f_x = 0, f_y = 0, f_z = 0, t_x = 0, t_y = 0, t_z = 0;
+    // Branch-free: which end a slot entry is for is as good as random, so a branch on it
+    // would be mispredicted half the time. End a gets +F and T_a, end b −F and T_b.
+    for (std::int64_t e = start[k]; e < start[k + 1]; ++e) {
+      const auto s = static_cast<std::size_t>(entries[e] >> 1);
+      const auto side = static_cast<std::size_t>(entries[e] & 1);
+      const double sign = 1.0 - 2.0 * static_cast<double>(side);
+      f_x += sign * fx[s];
+      f_y += sign * fy[s];
+      f_z += sign * fz[s];
+      t_x += torque[side][0][s];
+      t_y += torque[side][1][s];
+      t_z += torque[side][2][s];
     }
-    store(p.fx, p.fy, p.fz, k, f);
-    store(p.tx, p.ty, p.tz, k, t);
-    t2max = std::max(t2max, dot(t, t));
+    pfx[k] = f_x; pfy[k] = f_y; pfz[k] = f_z;
+    ptx[k] = t_x; pty[k] = t_y; ptz[k] = t_z;
+    t2max = std::max(t2max, t_x * t_x + t_y * t_y + t_z * t_z);
   }
   return t2max;
 }

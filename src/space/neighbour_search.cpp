@@ -60,32 +60,39 @@ std::vector<std::int64_t> NeighbourSearch::morton_order(const Particles& p, doub
 std::vector<CandidatePair> NeighbourSearch::candidate_pairs(const Particles& p, double L, double cutoff) {
   bin(p, L, cutoff);
   const double inv_L = 1.0 / L, cut2 = cutoff * cutoff;
-  const auto n = static_cast<std::int64_t>(p.size());
   const int nc = n_cells_;
   std::vector<std::vector<CandidatePair>> per_thread(static_cast<std::size_t>(omp_get_max_threads()));
+  const auto runs = static_cast<std::int64_t>(run_key_.size());
 #pragma omp parallel
   {
     auto& mine = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
+    std::int64_t neighbour_runs[27];
+    // Cell by cell: the 27 neighbour cells are looked up once per occupied cell, not once per
+    // particle (the lookups were most of the rebuild's cost).
 #pragma omp for schedule(static)
-    for (std::int64_t i = 0; i < n; ++i) {
-      const std::uint64_t key = cell_key_[i];
+    for (std::int64_t r = 0; r < runs; ++r) {
+      const std::uint64_t key = run_key_[r];
       const int cx = static_cast<int>(morton_component(key, 0)), cy = static_cast<int>(morton_component(key, 1)),
                 cz = static_cast<int>(morton_component(key, 2));
+      int found = 0;
       for (int dx = -1; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dz = -1; dz <= 1; ++dz) {
             const auto wrap = [nc](int c) { return static_cast<std::uint32_t>((c + nc) % nc); };
             const std::uint64_t nk = morton_key(wrap(cx + dx), wrap(cy + dy), wrap(cz + dz));
             const auto it = std::lower_bound(run_key_.begin(), run_key_.end(), nk);
-            if (it == run_key_.end() || *it != nk) continue;
-            const auto r = it - run_key_.begin();
-            for (std::int64_t s = run_start_[r]; s < run_start_[r + 1]; ++s) {
-              const std::int64_t j = sorted_[s];
-              if (j <= i) continue;
-              const Vec3 rij = minimum_image({p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]}, L, inv_L).r;
-              if (dot(rij, rij) < cut2) mine.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
-            }
+            if (it != run_key_.end() && *it == nk) neighbour_runs[found++] = it - run_key_.begin();
           }
+      for (std::int64_t si = run_start_[r]; si < run_start_[r + 1]; ++si) {
+        const std::int64_t i = sorted_[si];
+        for (int q = 0; q < found; ++q)
+          for (std::int64_t s = run_start_[neighbour_runs[q]]; s < run_start_[neighbour_runs[q] + 1]; ++s) {
+            const std::int64_t j = sorted_[s];
+            if (j <= i) continue;
+            const Vec3 rij = minimum_image({p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]}, L, inv_L).r;
+            if (dot(rij, rij) < cut2) mine.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
+          }
+      }
     }
   }
   std::vector<CandidatePair> all;
