@@ -11,7 +11,7 @@
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <experimental/simd>
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) || defined(__FMA__)
 #include <immintrin.h>
 #endif
 #pragma GCC diagnostic pop
@@ -57,10 +57,19 @@ template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> operator+(const Ve
 template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> operator-(const Vec3Lanes<V>& a, const Vec3Lanes<V>& b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
 template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> operator*(const typename Vec3Lanes<V>::value_type& s, const Vec3Lanes<V>& a) { return {s * a.x, s * a.y, s * a.z}; }
 // vec3.hpp's mul_add and dot, lane by lane.
+// The native widths use the FMA instruction itself: GCC 12's stdx::fma takes the vector apart
+// and fuses lane by lane (measured: a third of the vector kernel's instructions).
 template <class V>
 [[gnu::always_inline]] inline V mul_add(const V& a, const V& b, const V& c) {
 #if defined(__FMA__)
-  return stdx::fma(a, b, c);
+  if constexpr (std::is_same_v<V, stdx::native_simd<double>>) {
+#if defined(__AVX512F__)
+    if constexpr (V::size() == 8) return V(_mm512_fmadd_pd(static_cast<__m512d>(a), static_cast<__m512d>(b), static_cast<__m512d>(c)));
+#endif
+    if constexpr (V::size() == 4) return V(_mm256_fmadd_pd(static_cast<__m256d>(a), static_cast<__m256d>(b), static_cast<__m256d>(c)));
+    if constexpr (V::size() == 2) return V(_mm_fmadd_pd(static_cast<__m128d>(a), static_cast<__m128d>(b), static_cast<__m128d>(c)));
+  }
+  return stdx::fma(a, b, c);  // other widths (the tests' narrower lanes): correct, lane by lane
 #else
   return a * b + c;
 #endif
