@@ -3,6 +3,7 @@
 // GCC's std::experimental::simd. The width is the build's: 8 doubles with AVX-512, 4 with AVX2,
 // 2 with the portable SSE2 baseline; the same source serves every width, and the scalar kernel
 // (contact_kernel.hpp) stays the reference it is tested against (tests/test_simd_kernel.cpp).
+#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 // GCC 12 warns "may be used uninitialized" inside its own AVX-512 intrinsics (the undefined
@@ -118,6 +119,68 @@ template <class V>
   store(x, v.x, keep);
   store(y, v.y, keep);
   store(z, v.z, keep);
+}
+
+// The particle fields a contact reads, packed per particle into one 128-byte record (two
+// cache lines, 64-byte aligned) so a lane loads its particle with two vector loads instead of
+// 13 scattered ones: position, velocity, angular velocity, orientation (src/engine/packed_particles.hpp).
+inline constexpr int kPackedStride = 16;
+enum PackedField : int { kPx, kPy, kPz, kVx, kVy, kVz, kWx, kWy, kWz, kQw, kQx, kQy, kQz, kPackedFields };
+static_assert(kPackedFields <= kPackedStride);
+
+template <class V>
+struct ParticleLanes {
+  Vec3Lanes<V> x, v, w;
+  QuatLanes<V> q;
+};
+
+#if defined(__AVX512F__)
+// Rows r[0..7] → columns r[0..7] (8×8 doubles): 8 unpacks and 16 128-bit lane shuffles.
+[[gnu::always_inline]] inline void transpose8(__m512d r[8]) {
+  __m512d t[8], u[8];
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm512_unpacklo_pd(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm512_unpackhi_pd(r[2 * i], r[2 * i + 1]);
+  }
+  u[0] = _mm512_shuffle_f64x2(t[0], t[2], 0x88);
+  u[1] = _mm512_shuffle_f64x2(t[0], t[2], 0xDD);
+  u[2] = _mm512_shuffle_f64x2(t[1], t[3], 0x88);
+  u[3] = _mm512_shuffle_f64x2(t[1], t[3], 0xDD);
+  u[4] = _mm512_shuffle_f64x2(t[4], t[6], 0x88);
+  u[5] = _mm512_shuffle_f64x2(t[4], t[6], 0xDD);
+  u[6] = _mm512_shuffle_f64x2(t[5], t[7], 0x88);
+  u[7] = _mm512_shuffle_f64x2(t[5], t[7], 0xDD);
+  r[0] = _mm512_shuffle_f64x2(u[0], u[4], 0x88);
+  r[4] = _mm512_shuffle_f64x2(u[0], u[4], 0xDD);
+  r[1] = _mm512_shuffle_f64x2(u[2], u[6], 0x88);
+  r[5] = _mm512_shuffle_f64x2(u[2], u[6], 0xDD);
+  r[2] = _mm512_shuffle_f64x2(u[1], u[5], 0x88);
+  r[6] = _mm512_shuffle_f64x2(u[1], u[5], 0xDD);
+  r[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x88);
+  r[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xDD);
+}
+#endif
+
+// The particles index[0..W) from the packed records.
+template <class V>
+[[gnu::always_inline]] inline ParticleLanes<V> load_particles(const double* __restrict packed, const std::int32_t* __restrict index) {
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<V, stdx::native_simd<double>> && V::size() == 8) {
+    __m512d lo[8], hi[8];
+    for (int i = 0; i < 8; ++i) {
+      const double* rec = packed + static_cast<std::ptrdiff_t>(index[i]) * kPackedStride;
+      lo[i] = _mm512_load_pd(rec);
+      hi[i] = _mm512_load_pd(rec + 8);
+    }
+    transpose8(lo);
+    transpose8(hi);
+    return {{V(lo[kPx]), V(lo[kPy]), V(lo[kPz])}, {V(lo[kVx]), V(lo[kVy]), V(lo[kVz])},
+            {V(lo[kWx]), V(lo[kWy]), V(hi[kWz - 8])}, {V(hi[kQw - 8]), V(hi[kQx - 8]), V(hi[kQy - 8]), V(hi[kQz - 8])}};
+  }
+#endif
+  auto field = [&](int f) { return V([&](auto i) { return packed[static_cast<std::ptrdiff_t>(index[i]) * kPackedStride + f]; }); };
+  return {{field(kPx), field(kPy), field(kPz)}, {field(kVx), field(kVy), field(kVz)},
+          {field(kWx), field(kWy), field(kWz)}, {field(kQw), field(kQx), field(kQy), field(kQz)}};
 }
 
 }  // namespace dustdem::lanes

@@ -222,7 +222,8 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
   ForcePassSums init;
   init.roll = 1e-20;  // running sums continue
   const ForcePassSums ref = evaluate_contacts_scalar(s.law, p, c_ref, dom, Ldot, s.law.dt, first_new, o_ref, init);
-  const ForcePassSums vec = evaluate_contacts(s.law, p, c_vec, dom, Ldot, s.law.dt, first_new, o_vec, init);
+  PackedParticles packed;
+  const ForcePassSums vec = evaluate_contacts(s.law, p, c_vec, dom, Ldot, s.law.dt, first_new, o_vec, init, packed);
   REQUIRE(ref.broken > 0);
   CHECK(vec.broken == ref.broken);
   CHECK(vec.n_positive == ref.n_positive);

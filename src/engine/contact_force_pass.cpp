@@ -110,9 +110,11 @@ ForcePassSums evaluate_contacts_scalar(const ContactLaw& law, const Particles& p
 }
 
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
-                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init) {
+                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
+                                PackedParticles& packed) {
   const std::size_t nc = c.size();
   out.resize(nc);
+  packed.pack(p, dom);
   const StepLaws laws(law, static_cast<std::int64_t>(std::min(first_new, nc)));
   const double inv_damp = inverse_damping(law);
   return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) {
@@ -154,33 +156,15 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     double* __restrict ox = out.x.data();
     double* __restrict ofn = out.F_jkr.data();
     double* __restrict ofd = out.F_damp.data();
-    const double* __restrict px = p.x.data();
-    const double* __restrict py = p.y.data();
-    const double* __restrict pz = p.z.data();
-    const double* __restrict vx = p.vx.data();
-    const double* __restrict vy = p.vy.data();
-    const double* __restrict vz = p.vz.data();
-    const double* __restrict wx = p.wx.data();
-    const double* __restrict wy = p.wy.data();
-    const double* __restrict wz = p.wz.data();
-    const double* __restrict qw = p.qw.data();
-    const double* __restrict qx = p.qx.data();
-    const double* __restrict qy = p.qy.data();
-    const double* __restrict qz = p.qz.data();
+    const double* __restrict rec = packed.data();
     for (; k + kLanes <= end; k += kLanes) {
-      const Indices ia(ca + k, lanes::stdx::element_aligned), ib(cb + k, lanes::stdx::element_aligned);
+      const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + k), pb = lanes::load_particles<V>(rec, cb + k);
       // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
-      const lanes::Vec3Lanes<V> dx = lanes::gather3<V>(px, py, pz, ia) - lanes::gather3<V>(px, py, pz, ib);
+      const lanes::Vec3Lanes<V> dx = pa.x - pb.x;
       const lanes::Vec3Lanes<V> shift{lanes::floor(dx.x * image.inv_L + 0.5), lanes::floor(dx.y * image.inv_L + 0.5),
                                       lanes::floor(dx.z * image.inv_L + 0.5)};
-      const lanes::LaneInput<V> in{
-          dx - image.L * shift,
-          (lanes::gather3<V>(vx, vy, vz, ia) - lanes::gather3<V>(vx, vy, vz, ib)) - Ldot * shift,
-          lanes::gather3<V>(wx, wy, wz, ia),
-          lanes::gather3<V>(wx, wy, wz, ib),
-          {lanes::gather<V>(qw, ia), lanes::gather<V>(qx, ia), lanes::gather<V>(qy, ia), lanes::gather<V>(qz, ia)},
-          {lanes::gather<V>(qw, ib), lanes::gather<V>(qx, ib), lanes::gather<V>(qy, ib), lanes::gather<V>(qz, ib)},
-          V([&](auto i) { return k + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
+      const lanes::LaneInput<V> in{dx - image.L * shift, (pa.v - pb.v) - Ldot * shift, pa.w, pb.w, pa.q, pb.q,
+                                   V([&](auto i) { return k + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
       lanes::LaneState<V> st{lanes::load3<V>(bax + k, bay + k, baz + k), lanes::load3<V>(bbx + k, bby + k, bbz + k),
                              lanes::load<V>(phi + k), lanes::load3<V>(npx + k, npy + k, npz + k)};
       const lanes::LaneOutput<V> o = lanes::evaluate_contact_lanes(settled, in, st);

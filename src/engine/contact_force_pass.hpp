@@ -8,6 +8,7 @@
 
 #include "contact_kernel.hpp"
 #include "engine/domain.hpp"
+#include "engine/packed_particles.hpp"
 #include "state/contact_map.hpp"
 #include "state/particles.hpp"
 #include "state/slot_outputs.hpp"
@@ -28,8 +29,10 @@ struct ForcePassSums {
 // three displacements are zero at creation). The pass's sums are added, block by block, to `init`.
 // Contacts go through the vector kernel (kernels/contact_kernel_lanes.hpp) W at a time; the
 // lanes it flags, and the tail of the last block, through the scalar kernel.
+// `packed` is the pass's scratch copy of the particle fields it reads (rewritten here).
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
-                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init);
+                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
+                                PackedParticles& packed);
 
 // The same pass with every contact through the scalar kernel (kernels/contact_kernel.hpp): the
 // reference the vector pass is tested and benchmarked against.

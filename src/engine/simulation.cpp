@@ -69,7 +69,7 @@ void Simulation::evaluate_forces(bool advance_state) {
   init.twist = lost_.twist;
   init.damp = lost_.damp;
   // Damping dissipates F_D²/c over the step the state advances by (none for a refresh).
-  const ForcePassSums s = evaluate_contacts(law, p_, c_, dom_, dom_.box().rate(t_), law.dt, first_new_slot_, out_, init);
+  const ForcePassSums s = evaluate_contacts(law, p_, c_, dom_, dom_.box().rate(t_), law.dt, first_new_slot_, out_, init, packed_);
   sums_ = {s.virial_jkr, s.virial_damp, s.force_jkr, s.n_positive, s.force_positive};
   lost_.roll = s.roll;
   lost_.slide = s.slide;

@@ -110,6 +110,7 @@ class Simulation {
   Particles p_;
   ContactMap c_;
   SlotOutputs out_;
+  PackedParticles packed_;  // the force pass's scratch
   VerletCandidates candidates_;
   GatherIndex gather_;
 
