@@ -45,6 +45,7 @@ class Domain {
 
   std::vector<CandidatePair> candidate_pairs(const Particles& p, double cutoff) { return search_.candidate_pairs(p, L_, cutoff); }
   std::vector<std::int64_t> morton_order(const Particles& p, double cutoff) { return search_.morton_order(p, L_, cutoff); }
+  void particles_permuted() { search_.particles_permuted(); }
 
   // Σ over [0, n) in fixed blocks: block(begin, end) returns one block's Sums, which are added
   // to `init` in block order (Sums::operator+=). Independent of the thread count.

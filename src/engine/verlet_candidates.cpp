@@ -20,6 +20,7 @@ bool VerletCandidates::rebuild(Particles& p, ContactMap& c, Domain& dom, bool re
   if (resort) {
     const auto order = dom.morton_order(p, cutoff_);
     p.permute(order);
+    dom.particles_permuted();
     std::vector<std::int64_t> new_index(order.size());
     for (std::size_t k = 0; k < order.size(); ++k) new_index[order[k]] = static_cast<std::int64_t>(k);
     c.remap_particles(new_index);

@@ -35,30 +35,51 @@ void NeighbourSearch::bin(const Particles& p, double L, double cutoff) {
     throw std::invalid_argument(fmt::format("box edge {:.4g} m is more than 2^20 neighbour cells wide", L));
   const std::size_t n = p.size();
   cell_key_.resize(n);
-  for (std::size_t k = 0; k < n; ++k)
+  struct Entry {
+    std::uint64_t key;
+    std::int64_t id, index;
+  };
+  std::vector<Entry> entries(n);  // sorted by value: no indirection in the comparisons
+  for (std::size_t k = 0; k < n; ++k) {
     cell_key_[k] = morton_key(cell_coord(p.x[k], L, n_cells_), cell_coord(p.y[k], L, n_cells_), cell_coord(p.z[k], L, n_cells_));
+    entries[k] = {cell_key_[k], p.id[k], static_cast<std::int64_t>(k)};
+  }
+  std::sort(entries.begin(), entries.end(), [](const Entry& u, const Entry& v) { return u.key != v.key ? u.key < v.key : u.id < v.id; });
   sorted_.resize(n);
-  std::iota(sorted_.begin(), sorted_.end(), 0);
-  std::sort(sorted_.begin(), sorted_.end(), [&](std::int64_t u, std::int64_t v) {
-    return cell_key_[u] != cell_key_[v] ? cell_key_[u] < cell_key_[v] : p.id[u] < p.id[v];
-  });
+  for (std::size_t k = 0; k < n; ++k) sorted_[k] = entries[k].index;
   run_key_.clear();
   run_start_.clear();
   for (std::size_t k = 0; k < n; ++k)
-    if (k == 0 || cell_key_[sorted_[k]] != cell_key_[sorted_[k - 1]]) {
-      run_key_.push_back(cell_key_[sorted_[k]]);
+    if (k == 0 || entries[k].key != entries[k - 1].key) {
+      run_key_.push_back(entries[k].key);
       run_start_.push_back(static_cast<std::int64_t>(k));
     }
   run_start_.push_back(static_cast<std::int64_t>(n));
+  binned_L_ = L;
+  binned_cutoff_ = cutoff;
+  binned_ = true;
+}
+
+void NeighbourSearch::particles_permuted() {
+  // Particle k is now the one that was sorted_[k]: the cells and runs are unchanged, the
+  // sorted order becomes the identity.
+  std::vector<std::uint64_t> key(cell_key_.size());
+  for (std::size_t k = 0; k < key.size(); ++k) key[k] = cell_key_[static_cast<std::size_t>(sorted_[k])];
+  cell_key_ = std::move(key);
+  for (std::size_t k = 0; k < sorted_.size(); ++k) sorted_[k] = static_cast<std::int64_t>(k);
+  binned_ = true;
 }
 
 std::vector<std::int64_t> NeighbourSearch::morton_order(const Particles& p, double L, double cutoff) {
   bin(p, L, cutoff);
+  binned_ = false;  // valid again only once the caller says it permuted the particles
   return sorted_;
 }
 
 std::vector<CandidatePair> NeighbourSearch::candidate_pairs(const Particles& p, double L, double cutoff) {
-  bin(p, L, cutoff);
+  // The binning of morton_order serves if nothing but the permutation happened since.
+  if (!(binned_ && binned_L_ == L && binned_cutoff_ == cutoff && cell_key_.size() == p.size())) bin(p, L, cutoff);
+  binned_ = false;
   const double inv_L = 1.0 / L, cut2 = cutoff * cutoff;
   const int nc = n_cells_;
   std::vector<std::vector<CandidatePair>> per_thread(static_cast<std::size_t>(omp_get_max_threads()));
@@ -95,11 +116,10 @@ std::vector<CandidatePair> NeighbourSearch::candidate_pairs(const Particles& p, 
       }
     }
   }
+  // A static schedule gives thread t the t-th contiguous chunk of runs, so the threads' lists
+  // in thread order are the serial list: the same order on any thread count, without a sort.
   std::vector<CandidatePair> all;
   for (auto& v : per_thread) all.insert(all.end(), v.begin(), v.end());
-  // Sort: the per-cell visiting order is deterministic already, but sorting makes the list
-  // independent of how the static schedule split the particles.
-  std::sort(all.begin(), all.end(), [](CandidatePair u, CandidatePair v) { return u.a != v.a ? u.a < v.a : u.b < v.b; });
   return all;
 }
 

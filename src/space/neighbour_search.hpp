@@ -16,7 +16,11 @@ class NeighbourSearch {
   // Morton order of the particles for box edge L and cell edge ≥ cutoff: order[k] = storage
   // index of the k-th particle in (cell key, id) order. Throws if the box holds < 3 cells.
   std::vector<std::int64_t> morton_order(const Particles& p, double L, double cutoff);
-  // All pairs with minimum-image distance < cutoff, in a deterministic order (by a, then b).
+  // The particles were permuted into the order morton_order just returned (and nothing else
+  // changed): the next candidate_pairs reuses that binning instead of binning again.
+  void particles_permuted();
+  // All pairs (a < b) with minimum-image distance < cutoff, in a deterministic order
+  // independent of the thread count: cell by cell in Morton order.
   std::vector<CandidatePair> candidate_pairs(const Particles& p, double L, double cutoff);
 
  private:
@@ -26,6 +30,8 @@ class NeighbourSearch {
   std::vector<std::int64_t> sorted_;        // particles sorted by (key, id)
   std::vector<std::uint64_t> run_key_;      // distinct occupied keys, ascending
   std::vector<std::int64_t> run_start_;     // start of each run in sorted_ (+ end sentinel)
+  bool binned_ = false;                     // the binning above is still that of the particles
+  double binned_L_ = 0, binned_cutoff_ = 0;
 };
 
 }  // namespace dustdem
