@@ -28,12 +28,29 @@ class PackedParticles {
     const auto n = static_cast<std::int64_t>(p.size());
     reserve(static_cast<std::size_t>(n));
     double* __restrict out = data_.get();
-    const double* const fields[lanes::kPackedFields] = {p.x.data(),  p.y.data(),  p.z.data(),  p.vx.data(), p.vy.data(),
-                                                        p.vz.data(), p.wx.data(), p.wy.data(), p.wz.data(), p.qw.data(),
-                                                        p.qx.data(), p.qy.data(), p.qz.data()};
+    const double* __restrict x = p.x.data();
+    const double* __restrict y = p.y.data();
+    const double* __restrict z = p.z.data();
+    const double* __restrict vx = p.vx.data();
+    const double* __restrict vy = p.vy.data();
+    const double* __restrict vz = p.vz.data();
+    const double* __restrict wx = p.wx.data();
+    const double* __restrict wy = p.wy.data();
+    const double* __restrict wz = p.wz.data();
+    const double* __restrict qw = p.qw.data();
+    const double* __restrict qx = p.qx.data();
+    const double* __restrict qy = p.qy.data();
+    const double* __restrict qz = p.qz.data();
+    // A stream over 13 arrays into 2 MB of records at 2^14: bound by memory traffic, about
+    // 2.7 ns per particle-step here, paid back by the vector pass's contiguous loads.
 #pragma omp parallel for schedule(static) if (dom.parallel(n))
-    for (std::int64_t k = 0; k < n; ++k)
-      for (int f = 0; f < lanes::kPackedFields; ++f) out[k * lanes::kPackedStride + f] = fields[f][k];
+    for (std::int64_t k = 0; k < n; ++k) {
+      double* __restrict r = out + k * lanes::kPackedStride;
+      r[lanes::kPx] = x[k]; r[lanes::kPy] = y[k]; r[lanes::kPz] = z[k];
+      r[lanes::kVx] = vx[k]; r[lanes::kVy] = vy[k]; r[lanes::kVz] = vz[k];
+      r[lanes::kWx] = wx[k]; r[lanes::kWy] = wy[k]; r[lanes::kWz] = wz[k];
+      r[lanes::kQw] = qw[k]; r[lanes::kQx] = qx[k]; r[lanes::kQy] = qy[k]; r[lanes::kQz] = qz[k];
+    }
   }
 
  private:

@@ -84,21 +84,31 @@ std::vector<CandidatePair> NeighbourSearch::candidate_pairs(const Particles& p, 
   const int nc = n_cells_;
   std::vector<std::vector<CandidatePair>> per_thread(static_cast<std::size_t>(omp_get_max_threads()));
   const auto runs = static_cast<std::int64_t>(run_key_.size());
+  const double* __restrict px = p.x.data();
+  const double* __restrict py = p.y.data();
+  const double* __restrict pz = p.z.data();
 #pragma omp parallel
   {
     auto& mine = per_thread[static_cast<std::size_t>(omp_get_thread_num())];
-    std::int64_t neighbour_runs[27];
-    // Cell by cell: the 27 neighbour cells are looked up once per occupied cell, not once per
-    // particle (the lookups were most of the rebuild's cost).
+    const auto test = [&](std::int64_t i, std::int64_t j) {
+      const Vec3 rij = minimum_image({px[i] - px[j], py[i] - py[j], pz[i] - pz[j]}, L, inv_L).r;
+      if (dot(rij, rij) < cut2) mine.push_back({static_cast<std::int32_t>(std::min(i, j)), static_cast<std::int32_t>(std::max(i, j))});
+    };
+    // Cell by cell, over a half shell: the cell's own pairs, then the 13 neighbour cells whose
+    // offset (dx, dy, dz) is lexicographically positive. With ≥ 3 cells per edge the opposite
+    // offset is a different cell, so every pair of cells is visited once; the neighbour runs
+    // are looked up once per occupied cell, not once per particle.
 #pragma omp for schedule(static)
     for (std::int64_t r = 0; r < runs; ++r) {
       const std::uint64_t key = run_key_[r];
       const int cx = static_cast<int>(morton_component(key, 0)), cy = static_cast<int>(morton_component(key, 1)),
                 cz = static_cast<int>(morton_component(key, 2));
+      std::int64_t neighbour_runs[13];
       int found = 0;
-      for (int dx = -1; dx <= 1; ++dx)
+      for (int dx = 0; dx <= 1; ++dx)
         for (int dy = -1; dy <= 1; ++dy)
           for (int dz = -1; dz <= 1; ++dz) {
+            if (dx == 0 && (dy < 0 || (dy == 0 && dz <= 0))) continue;  // the other half, and the cell itself
             const auto wrap = [nc](int c) { return static_cast<std::uint32_t>((c + nc) % nc); };
             const std::uint64_t nk = morton_key(wrap(cx + dx), wrap(cy + dy), wrap(cz + dz));
             const auto it = std::lower_bound(run_key_.begin(), run_key_.end(), nk);
@@ -106,13 +116,9 @@ std::vector<CandidatePair> NeighbourSearch::candidate_pairs(const Particles& p, 
           }
       for (std::int64_t si = run_start_[r]; si < run_start_[r + 1]; ++si) {
         const std::int64_t i = sorted_[si];
+        for (std::int64_t sj = si + 1; sj < run_start_[r + 1]; ++sj) test(i, sorted_[sj]);
         for (int q = 0; q < found; ++q)
-          for (std::int64_t s = run_start_[neighbour_runs[q]]; s < run_start_[neighbour_runs[q] + 1]; ++s) {
-            const std::int64_t j = sorted_[s];
-            if (j <= i) continue;
-            const Vec3 rij = minimum_image({p.x[i] - p.x[j], p.y[i] - p.y[j], p.z[i] - p.z[j]}, L, inv_L).r;
-            if (dot(rij, rij) < cut2) mine.push_back({static_cast<std::int32_t>(i), static_cast<std::int32_t>(j)});
-          }
+          for (std::int64_t sj = run_start_[neighbour_runs[q]]; sj < run_start_[neighbour_runs[q] + 1]; ++sj) test(i, sorted_[sj]);
       }
     }
   }
