@@ -158,6 +158,14 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     double* __restrict ofd = out.F_damp.data();
     const double* __restrict rec = packed.data();
     for (; k + kLanes <= end; k += kLanes) {
+      // End b of a slot is the particle's neighbour in space, not in memory: its record is
+      // fetched two groups ahead (in a compressed state most of them miss the L2 cache).
+      if (k + 3 * kLanes <= end)
+        for (std::int64_t i = 2 * kLanes; i < 3 * kLanes; ++i) {
+          const double* r = rec + static_cast<std::ptrdiff_t>(cb[k + i]) * lanes::kPackedStride;
+          __builtin_prefetch(r);
+          __builtin_prefetch(r + 8);
+        }
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + k), pb = lanes::load_particles<V>(rec, cb + k);
       // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
       const lanes::Vec3Lanes<V> dx = pa.x - pb.x;
