@@ -27,26 +27,30 @@ echo "== engine, 2^14 BCCA at the start of compression"
 for t in 1 2; do "$dustdem" bench "$cache/agg_16384.h5" --steps 3000 --threads $t; done
 
 echo "== size sweep (1 thread)"
-for k in 10 12 14 16 18; do
+for k in 10 12 14 16 18 20; do
   n=$((1 << k))
   [ -f "$cache/agg_$n.h5" ] || "$dustdem" aggregate --n $n --seed 1 -o "$cache/agg_$n.h5" --force > /dev/null 2>&1
   steps=$(( 50000000 / n + 200 ))
   "$dustdem" bench "$cache/agg_$n.h5" --steps $steps --threads 1 --json
 done
 
-echo "== compressed workloads (cached fast compression of 2^12, C_v = 1e-5)"
-# A cache written by a dustdem with another checkpoint schema cannot be read: make it anew.
-for ckpt in "$cache"/compressed/checkpoints/ckpt_*.h5; do
+echo "== compressed workloads (cached compression of the 2^14 BCCA, seed 11, C_v = 1e-5: phi = 0.1 and 0.3)"
+# Made once (about 10 min on 2 threads): stopped at step 789801 (phi = 0.100, a checkpoint),
+# then resumed to phi = 0.3 (step 972903). A cache another checkpoint schema wrote is remade.
+comp=$cache/compressed_2p14
+for ckpt in "$comp"/checkpoints/ckpt_*.h5; do
   if [ -f "$ckpt" ] && ! "$dustdem" bench --checkpoint "$ckpt" --steps 1 --threads 1 > /dev/null 2>&1; then
     echo "cached $ckpt is not readable by this dustdem: remaking the compressed workloads"
-    rm -rf "$cache/compressed"
+    rm -rf "$comp"
     break
   fi
 done
-if [ ! -d "$cache/compressed/checkpoints" ]; then
-  "$dustdem" compress "$cache/agg_4096.h5" -o "$cache/compressed" --cv 1e-5 --kn 0.1 --phi-stop 0.3 \
-    --snapshot-phi 0.1,0.3 --progress-seconds 60 --force > "$cache/compressed.log" 2>&1
+if [ ! -f "$comp/checkpoints/ckpt_972903.h5" ]; then
+  "$dustdem" aggregate --n 16384 --seed 11 -o "$cache/agg_16384_s11.h5" --force > /dev/null 2>&1
+  "$dustdem" compress "$cache/agg_16384_s11.h5" -o "$comp" --cv 1e-5 --kn 0.1 --phi-stop 0.3 --max-steps 789801 \
+    --checkpoint-minutes 600 --progress-seconds 60 --force > "$cache/compressed_2p14.log" 2>&1
+  "$dustdem" resume "$comp" --max-steps 0 >> "$cache/compressed_2p14.log" 2>&1
 fi
-for ckpt in "$cache"/compressed/checkpoints/ckpt_*.h5; do
-  for t in 1 2; do "$dustdem" bench --checkpoint "$ckpt" --steps 2000 --threads $t; done
+for ckpt in "$comp"/checkpoints/ckpt_789801.h5 "$comp"/checkpoints/ckpt_972903.h5; do
+  for t in 1 2; do "$dustdem" bench --checkpoint "$ckpt" --steps 1000 --threads $t; done
 done
