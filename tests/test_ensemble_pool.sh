@@ -15,10 +15,12 @@
 # Then the bad inputs: one line on stderr naming the file, exit 1, no traceback.
 #   bash tests/test_ensemble_pool.sh ENSEMBLE_POOL_PY SCRATCH_DIR
 set -euo pipefail
+tests_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 pool=$1 scratch=$2
 rm -rf "$scratch" && mkdir -p "$scratch" && cd "$scratch"
 failures=0
 fail() { echo "test_ensemble_pool: FAIL: $*" >&2; failures=$((failures + 1)); }
+source "$tests_dir/bad_input_helpers.sh"
 
 # The synthetic ensemble and, in the same script, the check of the pooled CSVs against it.
 cat > synthetic.py <<'PY'
@@ -158,21 +160,8 @@ done
 
 # copy NAME: a fresh copy of the synthetic ensemble to damage.
 copy() { rm -rf "$1" && cp -r ens "$1" && rm -rf "$1/pooled"; }
-cut_mid_row() { local n; n=$(wc -c < "$1"); head -c $((n - 5)) "$1" > "$1.tmp" && mv "$1.tmp" "$1"; }
-set_field() {
-  awk -F, -v OFS=, -v l="$2" -v c="$3" -v v="$4" 'NR == l { $c = v } { print }' "$1" > "$1.tmp" && mv "$1.tmp" "$1"
-}
 # expect_error CASE PATTERN ARGS...: the pooler exits 1 with one stderr line matching PATTERN.
-expect_error() {
-  local name=$1 pattern=$2 rc=0
-  shift 2
-  /usr/bin/python3 "$pool" "$@" > "$name.stdout" 2> "$name.stderr" || rc=$?
-  if [ $rc -ne 1 ]; then fail "$name: exit $rc, not 1; stderr: $(tail -3 "$name.stderr")"; return; fi
-  if grep -q Traceback "$name.stderr"; then fail "$name: traceback: $(tail -3 "$name.stderr")"; return; fi
-  if [ "$(wc -l < "$name.stderr")" -ne 1 ]; then fail "$name: stderr is not one line: $(cat "$name.stderr")"; return; fi
-  if ! grep -qE -- "$pattern" "$name.stderr"; then fail "$name: message lacks /$pattern/: $(cat "$name.stderr")"; return; fi
-  echo "ok $name: $(cat "$name.stderr")"
-}
+expect_error() { expect_one_line_error "$pool" "$@"; }
 
 copy no_analysis; rm -r no_analysis/linear/seed_2/analysis
 expect_error no_analysis "no_analysis/linear/seed_2/analysis/series.csv: missing \(run .dustdem analyze" no_analysis

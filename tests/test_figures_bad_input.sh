@@ -6,10 +6,12 @@
 # one-line warning, as `dustdem analyze` does for timeseries.csv, and the figures are drawn.
 #   bash tests/test_figures_bad_input.sh DUSTDEM_BINARY FIGURES_PY SCRATCH_DIR
 set -euo pipefail
+tests_dir=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 dustdem=$1 figures=$2 scratch=$3
 rm -rf "$scratch" && mkdir -p "$scratch" && cd "$scratch"
 failures=0
 fail() { echo "test_figures_bad_input: FAIL: $*" >&2; failures=$((failures + 1)); }
+source "$tests_dir/bad_input_helpers.sh"
 
 "$dustdem" --log-level warn aggregate --n 256 --seed 3 -o agg.h5
 "$dustdem" --log-level warn compress agg.h5 -o good --material ice --cv 1e-4 --kn 0.1 --phi-stop 0.11 \
@@ -18,24 +20,9 @@ fail() { echo "test_figures_bad_input: FAIL: $*" >&2; failures=$((failures + 1))
 
 # copy NAME: a fresh copy of the good run to damage.
 copy() { rm -rf "$1" && cp -r good "$1"; }
-# cut_mid_row FILE: the file without the last 5 bytes, so its last line stops inside a row.
-cut_mid_row() { local n; n=$(wc -c < "$1"); head -c $((n - 5)) "$1" > "$1.tmp" && mv "$1.tmp" "$1"; }
-# set_field FILE LINE COLUMN VALUE: replace one comma-separated field (1-based line and column).
-set_field() {
-  awk -F, -v OFS=, -v l="$2" -v c="$3" -v v="$4" 'NR == l { $c = v } { print }' "$1" > "$1.tmp" && mv "$1.tmp" "$1"
-}
 
 # expect_error CASE PATTERN ARGS...: figures.py ARGS exits 1 with one stderr line matching PATTERN.
-expect_error() {
-  local name=$1 pattern=$2 rc=0
-  shift 2
-  /usr/bin/python3 "$figures" "$@" > "$name.stdout" 2> "$name.stderr" || rc=$?
-  if [ $rc -ne 1 ]; then fail "$name: exit $rc, not 1; stderr: $(tail -3 "$name.stderr")"; return; fi
-  if grep -q Traceback "$name.stderr"; then fail "$name: traceback: $(tail -3 "$name.stderr")"; return; fi
-  if [ "$(wc -l < "$name.stderr")" -ne 1 ]; then fail "$name: stderr is not one line: $(cat "$name.stderr")"; return; fi
-  if ! grep -qE -- "$pattern" "$name.stderr"; then fail "$name: message lacks /$pattern/: $(cat "$name.stderr")"; return; fi
-  echo "ok $name: $(cat "$name.stderr")"
-}
+expect_error() { expect_one_line_error "$figures" "$@"; }
 
 # The undamaged run draws without a word on stderr (so the cases below test the damage only).
 /usr/bin/python3 "$figures" good -o figs_good > good.stdout 2> good.stderr || fail "the good run: exit $?: $(tail -3 good.stderr)"

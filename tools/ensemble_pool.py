@@ -48,52 +48,14 @@ SNAPSHOT_TOLERANCE = 0.01  # snapshot rows within 1 % in φ are the same snapsho
 SEED_DIR = re.compile(r"seed_(\d+)")
 
 
-class InputError(Exception):
-    """Bad input, as one line naming the file; the handler at the bottom prints it and exits 1.
-    Only the readers and checks here raise it: any other exception is a bug and keeps its
-    traceback."""
-
-
-# A number as dustdem writes it ({:.10g} or {:.17g}, NaN and inf included): stricter than
-# float(), which also takes spaces and underscores.
-NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?|[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+import strict_csv  # noqa: E402  (tools/ is the script's folder)
+from strict_csv import InputError  # noqa: E402
 
 
 def read_csv(path, columns, hint):
-    """{column: numpy array} of a CSV written whole by `dustdem analyze`: a header, rows of
-    numbers, every line ending in a newline (a last line without one is a cut file)."""
-    try:
-        with open(path, "rb") as f:
-            raw = f.read()
-    except FileNotFoundError:
-        raise InputError("%s: missing%s" % (path, hint)) from None
-    except OSError as e:
-        raise InputError("%s: cannot read (%s)" % (path, e.strerror)) from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise InputError("%s: not a text file (byte %d is not UTF-8)" % (path, e.start)) from None
-    if not text:
-        raise InputError("%s: empty file%s" % (path, hint))
-    lines = text.split("\n")
-    if lines[-1]:
-        raise InputError("%s: line %d is cut off (no newline at the end of the file)" % (path, len(lines)))
-    lines.pop()
-    header = lines[0].split(",")
-    for c in columns:
-        if c not in header:
-            raise InputError("%s: no column %r%s" % (path, c, hint))
-    index = [header.index(c) for c in columns]
-    values = [[] for _ in columns]
-    for number, line in enumerate(lines[1:], start=2):
-        fields = line.split(",")
-        if len(fields) != len(header):
-            raise InputError("%s: line %d has %d fields, the header has %d" % (path, number, len(fields), len(header)))
-        for k, (c, i) in enumerate(zip(columns, index)):
-            if not NUMBER.fullmatch(fields[i]):
-                raise InputError("%s: line %d, column %r: %r is not a number" % (path, number, c, fields[i][:40]))
-            values[k].append(float(fields[i]))
-    return {c: np.array(v) for c, v in zip(columns, values)}
+    """{column: numpy array} of the given columns of a CSV written whole by `dustdem analyze`."""
+    data = strict_csv.read_csv(path, columns, hint=hint)
+    return {c: np.array(data[c]) for c in columns}
 
 
 class Seed:
