@@ -4,6 +4,8 @@
 # particle-steps/s of each build, the median of the per-pair ratios and the median time per phase.
 #   bash bench/compare_builds.sh OLD_DUSTDEM NEW_DUSTDEM AGG_OR_CKPT.h5 [THREADS] [ROUNDS] [STEPS]
 # A checkpoint (ckpt_*.h5) is benchmarked as a compressed state (dustdem bench --checkpoint).
+# OLD_ARGS / NEW_ARGS (environment) add bench options to one side, e.g. the same binary twice:
+#   OLD_ARGS=--scalar-kernel bash bench/compare_builds.sh build/dustdem build/dustdem AGG 1 5
 set -euo pipefail
 old=$1 new=$2 input=$3 threads=${4:-1} rounds=${5:-5} steps=${6:-1000}
 extra=()
@@ -11,15 +13,17 @@ case "$(basename "$input")" in ckpt_*) extra=(--checkpoint) ;; esac
 out=$(mktemp)
 trap 'rm -f "$out"' EXIT
 for _ in $(seq "$rounds"); do
-  for b in "$old" "$new"; do
-    "$b" bench "$input" "${extra[@]}" --steps "$steps" --threads "$threads" --json 2>/dev/null |
-      /usr/bin/python3 -c "import json,sys; d=json.load(sys.stdin); print(json.dumps({'build': sys.argv[1], **d}))" "$b" >> "$out"
+  for side in old new; do
+    if [ $side = old ]; then b=$old; args=${OLD_ARGS:-}; else b=$new; args=${NEW_ARGS:-}; fi
+    # shellcheck disable=SC2086  # the extra bench options are words
+    "$b" bench "$input" "${extra[@]}" $args --steps "$steps" --threads "$threads" --json 2>/dev/null |
+      /usr/bin/python3 -c "import json,sys; d=json.load(sys.stdin); print(json.dumps({'build': sys.argv[1], **d}))" "$side" >> "$out"
   done
 done
-/usr/bin/python3 - "$out" "$old" "$new" <<'PY'
+/usr/bin/python3 - "$out" <<'PY'
 import json, statistics as st, sys
 rows = [json.loads(l) for l in open(sys.argv[1])]
-old, new = sys.argv[2], sys.argv[3]
+old, new = "old", "new"
 a = [r for r in rows if r["build"] == old]
 b = [r for r in rows if r["build"] == new]
 rate = lambda rs: [r["particle_steps_per_s"] for r in rs]

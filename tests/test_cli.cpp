@@ -162,3 +162,22 @@ TEST_CASE("export: a snapshot as a LAMMPS dump for OVITO") {
   CHECK(run("export " + dir + "/a.h5 --lammps " + dir + "/bad.dump").rc != 0);  // an aggregate is not a snapshot
   CHECK(run("export " + dir + "/a.h5").rc != 0);
 }
+
+TEST_CASE("bench: the vector and the scalar reference contact pass run the same workload") {
+  const auto dir = test_dir("cli_bench");
+  REQUIRE(run("aggregate --n 512 --seed 5 -o " + dir + "/a.h5").rc == 0);
+  const auto vec = run("bench " + dir + "/a.h5 --steps 50 --threads 1 --json");
+  const auto ref = run("bench " + dir + "/a.h5 --steps 50 --threads 1 --json --scalar-kernel");
+  REQUIRE(vec.rc == 0);
+  REQUIRE(ref.rc == 0);
+  // Same contacts after 250 steps (⟨Z⟩ and φ as printed, 6 digits): the two passes agree to round-off.
+  const auto field = [](const std::string& json, const std::string& key) {
+    const auto at = json.find("\"" + key + "\": ");
+    REQUIRE(at != std::string::npos);
+    return json.substr(at, json.find(',', at) - at);
+  };
+  CHECK(field(vec.output, "mean_Z") == field(ref.output, "mean_Z"));
+  CHECK(field(vec.output, "phi") == field(ref.output, "phi"));
+  CHECK(field(vec.output, "n") == "\"n\": 512");
+  CHECK(run("bench " + dir + "/a.h5 --scalar-kernel=maybe").rc != 0);
+}

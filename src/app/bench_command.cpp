@@ -25,6 +25,7 @@ struct BenchOptions {
   bool json = false;
   double cv = 1e-7;
   bool from_checkpoint = false;
+  bool scalar_pass = false;
 };
 
 // The workload: an aggregate at the start of compression, or a saved (compressed) state.
@@ -32,7 +33,9 @@ Simulation make_workload(const BenchOptions& o) {
   if (o.from_checkpoint) {
     CheckpointData d = read_checkpoint(o.input);
     const RunConfig cfg = RunConfig::from_json(d.config_json, o.input);
-    return Simulation(cfg.simulation(), std::move(d.engine));
+    SimulationConfig sc = cfg.simulation();
+    sc.scalar_contact_pass = o.scalar_pass;
+    return Simulation(sc, std::move(d.engine));
   }
   const AggregateFile file = read_aggregate_file(o.input);
   SimulationConfig cfg;
@@ -40,6 +43,7 @@ Simulation make_workload(const BenchOptions& o) {
   cfg.cv = o.cv;
   cfg.kn = 0.01;
   cfg.dt_tc = 0.1;
+  cfg.scalar_contact_pass = o.scalar_pass;
   return Simulation(cfg, file.aggregate.positions, file.aggregate.bonds);
 }
 }  // namespace
@@ -53,6 +57,7 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "OpenMP threads (0: OpenMP default)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--cv", o->cv, "compression rate C_v")->check(CLI::PositiveNumber);
   cmd->add_flag("--json", o->json, "print one JSON object");
+  cmd->add_flag("--scalar-kernel", o->scalar_pass, "time the scalar reference contact pass instead of the vector one");
   cmd->callback([o] {
     if (o->threads > 0) omp_set_num_threads(o->threads);
     Simulation sim = make_workload(*o);

@@ -69,7 +69,10 @@ void Simulation::evaluate_forces(bool advance_state) {
   init.twist = lost_.twist;
   init.damp = lost_.damp;
   // Damping dissipates F_D²/c over the step the state advances by (none for a refresh).
-  const ForcePassSums s = evaluate_contacts(law, p_, c_, dom_, dom_.box().rate(t_), law.dt, first_new_slot_, out_, init, packed_);
+  const double Ldot = dom_.box().rate(t_);
+  const ForcePassSums s = cfg_.scalar_contact_pass
+                              ? evaluate_contacts_scalar(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init)
+                              : evaluate_contacts(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init, packed_);
   sums_ = {s.virial_jkr, s.virial_damp, s.force_jkr, s.n_positive, s.force_positive};
   lost_.roll = s.roll;
   lost_.slide = s.slide;

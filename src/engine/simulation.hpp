@@ -36,6 +36,9 @@ struct SimulationConfig {
   bool bonds_at_equilibrium = false;
   // Loops over fewer items run on one thread (waking threads costs more than it saves).
   std::int64_t parallel_min = 2048;
+  // The contact pass through the scalar reference kernel instead of the vector one (for
+  // benchmarks and comparisons; the results agree to round-off, tests/test_simd_kernel.cpp).
+  bool scalar_contact_pass = false;
 };
 
 // Maximum stable Δt/t_c (MODEL §5): leapfrog needs ω_max Δt < 2 with ω_max = 1.7 (7 k_s/m)^{1/2}.
