@@ -9,13 +9,17 @@
 // GCC 12 warns "may be used uninitialized" inside its own AVX-512 intrinsics (the undefined
 // pass-through register of the unmasked forms, GCC bug 105593, fixed in GCC 13): silenced for
 // these system headers only.
+#if !defined(__clang__)
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
 #include <experimental/simd>
 #if defined(__AVX512F__) || defined(__FMA__)
 #include <immintrin.h>
 #endif
+#if !defined(__clang__)
 #pragma GCC diagnostic pop
+#endif
 
 namespace dustdem::lanes {
 

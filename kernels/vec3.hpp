@@ -2,6 +2,7 @@
 // Minimal 3-vector for the contact kernels: plain doubles, constexpr, inlinable,
 // no dependencies, so the same code serves scalar, SIMD and test paths.
 #include <cmath>
+#include <type_traits>
 
 namespace dustdem {
 
@@ -22,6 +23,9 @@ constexpr Vec3& operator-=(Vec3& a, Vec3 b) { a.x -= b.x; a.y -= b.y; a.z -= b.z
 // into 1e-9 of the force there.
 constexpr double mul_add(double a, double b, double c) {
 #if defined(__FMA__)
+#if defined(__clang__)
+  if (std::is_constant_evaluated()) return a * b + c;  // clang cannot fold __builtin_fma (the fuzz builds)
+#endif
   return __builtin_fma(a, b, c);
 #else
   return a * b + c;
