@@ -109,7 +109,7 @@ ForcePassSums evaluate_contacts_scalar(const ContactLaw& law, const Particles& p
   });
 }
 
-// The longest function of the engine (about 110 lines), kept whole on purpose: the vector
+// The longest function of the engine (115 lines), kept whole on purpose: the vector
 // loop needs its 26 restrict pointers declared in its own scope (reached through a capture or
 // a struct they lose the no-alias promise: 8-10 % slower, measured in session 4).
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
