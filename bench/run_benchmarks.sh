@@ -26,6 +26,32 @@ done
 echo "== engine, 2^14 BCCA at the start of compression"
 for t in 1 2; do "$dustdem" bench "$cache/agg_16384.h5" --steps 3000 --threads $t; done
 
+echo "== side by side with LAMMPS (pair_style granular, bench/lammps/in.bench), the 2^14 BCCA of seed 11, alternating"
+if command -v lmp > /dev/null; then
+  [ -f "$cache/agg_16384_s11.h5" ] || "$dustdem" aggregate --n 16384 --seed 11 -o "$cache/agg_16384_s11.h5" --force > /dev/null 2>&1
+  /usr/bin/python3 bench/lammps/export_data.py "$cache/agg_16384_s11.h5" "$cache/agg_16384_s11.data"
+  rates=$(mktemp)
+  for _ in 1 2 3 4 5; do
+    # "Loop time of S on 1 procs for N steps with A atoms": the last one is the timed run.
+    (cd "$cache" && lmp -in "$OLDPWD/bench/lammps/in.bench" -var data agg_16384_s11.data -var steps 1000 -log none) |
+      awk '/^Loop time/ {r = $9 * $12 / $4} END {print "lammps_1rank", r}' >> "$rates"
+    for t in 1 2; do
+      "$dustdem" bench "$cache/agg_16384_s11.h5" --steps 1000 --threads $t --json |
+        /usr/bin/python3 -c "import json,sys; print('dustdem_%sthreads' % sys.argv[1], json.load(sys.stdin)['particle_steps_per_s'])" $t >> "$rates"
+    done
+  done
+  /usr/bin/python3 - "$rates" <<'PY'
+import statistics as st, sys
+rows = [l.split() for l in open(sys.argv[1])]
+med = {k: st.median(float(v) for kk, v in rows if kk == k) for k in dict.fromkeys(k for k, _ in rows)}
+for k, v in med.items(): print("%-18s median %.4g particle-steps/s" % (k, v))
+print("dustdem / LAMMPS 1 rank: 1 thread %.2fx, 2 threads %.2fx" % (med["dustdem_1threads"] / med["lammps_1rank"], med["dustdem_2threads"] / med["lammps_1rank"]))
+PY
+  rm -f "$rates"
+else
+  echo "lmp not installed (apt-get install lammps): skipped"
+fi
+
 echo "== size sweep (1 thread)"
 for k in 10 12 14 16 18 20; do
   n=$((1 << k))
