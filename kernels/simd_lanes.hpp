@@ -38,17 +38,6 @@ template <class V>
   return V([&](auto i) { return base[index[i]]; });
 }
 
-// floor of every lane.
-template <class V>
-[[gnu::always_inline]] inline V floor(const V& v) {
-#if defined(__AVX512F__)
-  if constexpr (std::is_same_v<V, stdx::native_simd<double>> && V::size() == 8) {
-    const __m512d x = static_cast<__m512d>(v);
-    return V(_mm512_mask_roundscale_pd(x, 0xFF, x, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC));
-  }
-#endif
-  return stdx::floor(v);
-}
 
 // Three components of W lanes, with the arithmetic the kernel needs (mirrors vec3.hpp: same
 // operations in the same order, so a lane and the scalar kernel round alike).
@@ -111,10 +100,6 @@ template <class V>
 template <class V>
 [[gnu::always_inline]] inline void store(double* p, const V& v, const typename V::mask_type& keep) {
   stdx::where(keep, v).copy_to(p, stdx::element_aligned);
-}
-template <class V>
-[[gnu::always_inline]] inline Vec3Lanes<V> gather3(const double* x, const double* y, const double* z, const IndicesFor<V>& i) {
-  return {gather<V>(x, i), gather<V>(y, i), gather<V>(z, i)};
 }
 template <class V>
 [[gnu::always_inline]] inline Vec3Lanes<V> load3(const double* x, const double* y, const double* z) { return {load<V>(x), load<V>(y), load<V>(z)}; }

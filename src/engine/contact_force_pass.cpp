@@ -33,7 +33,6 @@ namespace {
 
 using V = lanes::Doubles;
 using Mask = V::mask_type;
-using Indices = lanes::IndicesFor<V>;
 constexpr auto kLanes = static_cast<std::int64_t>(V::size());
 static_assert(Domain::kBlock % kLanes == 0, "lanes never straddle a reduction block");
 
@@ -172,8 +171,8 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + k), pb = lanes::load_particles<V>(rec, cb + k);
       // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
       const lanes::Vec3Lanes<V> dx = pa.x - pb.x;
-      const lanes::Vec3Lanes<V> shift{lanes::floor(dx.x * image.inv_L + 0.5), lanes::floor(dx.y * image.inv_L + 0.5),
-                                      lanes::floor(dx.z * image.inv_L + 0.5)};
+      const lanes::Vec3Lanes<V> shift{lanes::stdx::floor(dx.x * image.inv_L + 0.5), lanes::stdx::floor(dx.y * image.inv_L + 0.5),
+                                      lanes::stdx::floor(dx.z * image.inv_L + 0.5)};
       const lanes::LaneInput<V> in{dx - image.L * shift, (pa.v - pb.v) - Ldot * shift, pa.w, pb.w, pa.q, pb.q,
                                    V([&](auto i) { return k + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
       lanes::LaneState<V> st{lanes::load3<V>(bax + k, bay + k, baz + k), lanes::load3<V>(bbx + k, bby + k, bbz + k),

@@ -6,7 +6,6 @@
 #include <vector>
 
 #include "util/field_table.hpp"
-#include "vec3.hpp"
 
 namespace dustdem {
 
@@ -23,10 +22,6 @@ struct SlotOutputs {
   void resize(std::size_t n);
   // Removes slot k by moving the last slot into it (as ContactMap::erase does).
   void erase(std::size_t k);
-
-  Vec3 force(std::size_t k) const { return {fx[k], fy[k], fz[k]}; }
-  Vec3 torque_a(std::size_t k) const { return {tax[k], tay[k], taz[k]}; }
-  Vec3 torque_b(std::size_t k) const { return {tbx[k], tby[k], tbz[k]}; }
 };
 
 using SlotOutputField = Field<SlotOutputs, std::vector<double>>;
