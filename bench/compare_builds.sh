@@ -32,7 +32,8 @@ print("old ps/s", " ".join(f"{x:.3g}" for x in rate(a)), f"median {st.median(rat
 print("new ps/s", " ".join(f"{x:.3g}" for x in rate(b)), f"median {st.median(rate(b)):.4g}")
 ratios = [y / x for x, y in zip(rate(a), rate(b))]
 print("pair ratios new/old", " ".join(f"{x:.3f}" for x in ratios), f"median {st.median(ratios):.3f}")
-for phase in a[0]["phase_seconds"]:
+phases = list(a[0]["phase_seconds"]) + [p for p in b[0]["phase_seconds"] if p not in a[0]["phase_seconds"]]
+for phase in phases:  # the union: two builds may time different phases
     pa = st.median(r["phase_seconds"].get(phase, 0.0) for r in a)
     pb = st.median(r["phase_seconds"].get(phase, 0.0) for r in b)
     print(f"  {phase:<20} old {pa:7.3f} s  new {pb:7.3f} s")
