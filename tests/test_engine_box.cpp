@@ -117,13 +117,14 @@ TEST_CASE("boundary crossing: converted velocity, contacts and springs untouched
 }
 
 namespace {
-Simulation compressing_aggregate(int resort_every) {
+Simulation compressing_aggregate(int resort_every, double skin_r1 = 0.3) {
   const Aggregate agg = generate_aggregate(AggregateType::Bcca, 1024, 21, 1e-7);
   SimulationConfig c;
   c.cv = 2e-4;
   c.kn = 0.01;
   c.parallel_min = 0;  // exercise the threaded loops even at this size
   c.resort_every = resort_every;
+  c.skin_r1 = skin_r1;
   return Simulation(c, agg.positions, agg.bonds);
 }
 bool bitwise_equal(const Particles& a, const Particles& b) {
@@ -150,21 +151,33 @@ TEST_CASE("1 thread vs 2 threads: bitwise identical after 1e4 steps of a compres
   CHECK(one.contacts().size() > 1023);  // the compression has made new contacts
 }
 
-TEST_CASE("Morton re-sort every 10 steps vs never: same state to 1e-10 relative") {
-  Simulation often = compressing_aggregate(10);
-  Simulation never = compressing_aggregate(0);
-  often.run(3000);
-  never.run(3000);
-  const Material& m = often.config().material;
-  double worst_x = 0, worst_v = 0, vscale = 0;
-  for (std::int64_t id = 0; id < 1024; ++id) {
-    worst_x = std::fmax(worst_x, norm(position(often, id) - position(never, id)));
-    worst_v = std::fmax(worst_v, norm(velocity(often, id) - velocity(never, id)));
-    vscale = std::fmax(vscale, norm(velocity(never, id)));
-  }
-  CHECK(worst_x < 1e-10 * m.r1);
-  CHECK(worst_v <= 1e-10 * vscale);
+// What differs between two runs of the same physics that differ only in storage order, in
+// the contacts' slot order and in when the neighbour list is rebuilt — as MPI ranks will —
+// must not change a bit: each contact goes through the same kernel path wherever its slot
+// is, and each particle sums its contacts in the order of the partners' ids.
+TEST_CASE("storage order, slot order and rebuild schedule do not change the trajectory: bitwise, by id") {
+  Simulation often = compressing_aggregate(10);          // re-sorted every 10 steps
+  Simulation never = compressing_aggregate(0);           // never re-sorted: other slot order
+  Simulation wide = compressing_aggregate(-1, 0.55);     // another skin: other rebuild steps
+  for (Simulation* s : {&often, &never, &wide}) s->run(10000);
+  CHECK(often.rebuilds() != wide.rebuilds());
+  std::size_t differ = 0;
+  for (const Simulation* s : {&never, &wide})
+    for (std::int64_t id = 0; id < 1024; ++id) {
+      const std::size_t i = index_of(often, id), j = index_of(*s, id);
+      const Particles &a = often.particles(), &b = s->particles();
+      const bool same = a.x[i] == b.x[j] && a.y[i] == b.y[j] && a.z[i] == b.z[j] && a.vx[i] == b.vx[j] && a.vy[i] == b.vy[j] &&
+                        a.vz[i] == b.vz[j] && a.wx[i] == b.wx[j] && a.wy[i] == b.wy[j] && a.wz[i] == b.wz[j] &&
+                        a.qw[i] == b.qw[j] && a.qx[i] == b.qx[j] && a.qy[i] == b.qy[j] && a.qz[i] == b.qz[j];
+      differ += same ? 0 : 1;
+    }
+  CHECK(differ == 0);
   CHECK(often.contacts().size() == never.contacts().size());
+  CHECK(often.contacts().size() == wide.contacts().size());
+  CHECK(often.contacts().size() > 1023);  // the compression has made new contacts
+  // The sums run over slots, so their rounding follows the slot order.
+  CHECK(never.sums().virial_jkr == doctest::Approx(often.sums().virial_jkr).epsilon(1e-12));
+  CHECK(wide.dissipation().total() == doctest::Approx(often.dissipation().total()).epsilon(1e-12));
 }
 
 TEST_CASE("bad initial state and configuration are refused before any step") {

@@ -108,15 +108,24 @@ ForcePassSums evaluate_contacts_scalar(const ContactLaw& law, const Particles& p
   });
 }
 
-// The longest function of the engine (115 lines), kept whole on purpose: the vector
+namespace {
+
+// The vector pass over slots [0, c.size()), of which [0, live) are contacts and the rest
+// padding (their results are dropped). Needs c.size() ≥ W: every block then holds at least
+// W slots (Domain::sum_blocks), and a block's last, partial lane group is evaluated as the
+// group of its last W slots with the lanes done before masked off. So every contact goes
+// through the lanes wherever its slot lies — only the lanes' own flags send one through the
+// scalar kernel — and a contact's result does not depend on its slot (the slot order differs
+// between runs that differ only in storage or rebuild schedule, or, later, in MPI ranks).
+//
+// The longest function of the engine (125 lines), kept whole on purpose: the vector
 // loop needs its 26 restrict pointers declared in its own scope (reached through a capture or
 // a struct they lose the no-alias promise: 8-10 % slower, measured in session 4).
-ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
-                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                PackedParticles& packed) {
+ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
+                                     double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
+                                     const PackedParticles& packed, std::int64_t live) {
   const std::size_t nc = c.size();
   out.resize(nc);
-  packed.pack(p, dom);
   const StepLaws laws(law, static_cast<std::int64_t>(std::min(first_new, nc)));
   const double inv_damp = inverse_damping(law);
   return dom.sum_blocks(static_cast<std::int64_t>(nc), init, [&](std::int64_t begin, std::int64_t end) {
@@ -124,14 +133,13 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     // the scalar kernel after the vector loop, outside the scope of its restrict pointers.
     V virial_jkr = 0, virial_damp = 0, force_jkr = 0, force_positive = 0, damp = 0, roll = 0, slide = 0, twist = 0;
     std::int64_t n_positive = 0;
-    std::array<std::int64_t, Domain::kBlock> flagged;
+    std::array<std::int64_t, 2 * Domain::kBlock> flagged;  // a block holds < 2 kBlock slots
     std::size_t n_flagged = 0;
-    std::int64_t k = begin;
     {
     // Local restrict pointers and a local copy of the law: the compiler then knows no store of
     // the loop aliases another array or the law (a capture or a reference would hide that).
     const ContactLaw settled = laws.settled;
-    const std::int64_t split = laws.split;
+    const std::int64_t split = laws.split, n_live = live;
     const Domain::ImageRule image = dom.image_rule();
     const std::int32_t* __restrict ca = c.a.data();
     const std::int32_t* __restrict cb = c.b.data();
@@ -159,40 +167,50 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     double* __restrict ofn = out.F_jkr.data();
     double* __restrict ofd = out.F_damp.data();
     const double* __restrict rec = packed.data();
-    for (; k + kLanes <= end; k += kLanes) {
+    // Lanes of slots below `done` (the block's last group, moved back to end there) or at and
+    // past `live` (padding) are dead: evaluated, but nothing they give is kept.
+    std::int64_t done = begin;
+    for (std::int64_t g = begin; g < end;) {
+      const bool partial = g < done || g + kLanes > n_live;
       // End b of a slot is the particle's neighbour in space, not in memory: its record is
       // fetched two groups ahead (in a compressed state most of them miss the L2 cache).
-      if (k + 3 * kLanes <= end)
+      if (g + 3 * kLanes <= end)
         for (std::int64_t i = 2 * kLanes; i < 3 * kLanes; ++i) {
-          const double* r = rec + static_cast<std::ptrdiff_t>(cb[k + i]) * lanes::kPackedStride;
+          const double* r = rec + static_cast<std::ptrdiff_t>(cb[g + i]) * lanes::kPackedStride;
           __builtin_prefetch(r);
           __builtin_prefetch(r + 8);
         }
-      const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + k), pb = lanes::load_particles<V>(rec, cb + k);
+      const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + g), pb = lanes::load_particles<V>(rec, cb + g);
       // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
       const lanes::Vec3Lanes<V> dx = pa.x - pb.x;
       const lanes::Vec3Lanes<V> shift{lanes::stdx::floor(dx.x * image.inv_L + 0.5), lanes::stdx::floor(dx.y * image.inv_L + 0.5),
                                       lanes::stdx::floor(dx.z * image.inv_L + 0.5)};
       const lanes::LaneInput<V> in{dx - image.L * shift, (pa.v - pb.v) - Ldot * shift, pa.w, pb.w, pa.q, pb.q,
-                                   V([&](auto i) { return k + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
-      lanes::LaneState<V> st{lanes::load3<V>(bax + k, bay + k, baz + k), lanes::load3<V>(bbx + k, bby + k, bbz + k),
-                             lanes::load<V>(phi + k), lanes::load3<V>(npx + k, npy + k, npz + k)};
+                                   V([&](auto i) { return g + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
+      lanes::LaneState<V> st{lanes::load3<V>(bax + g, bay + g, baz + g), lanes::load3<V>(bbx + g, bby + g, bbz + g),
+                             lanes::load<V>(phi + g), lanes::load3<V>(npx + g, npy + g, npz + g)};
       const lanes::LaneOutput<V> o = lanes::evaluate_contact_lanes(settled, in, st);
-      const Mask keep = !o.scalar;
-      lanes::store(od + k, o.d, keep);
-      lanes::store(ox + k, o.x, keep);
-      lanes::store(ofn + k, o.F_jkr, keep);
-      lanes::store(ofd + k, o.F_damp, keep);
-      lanes::store3(ofx + k, ofy + k, ofz + k, o.force_a, keep);
-      lanes::store3(otax + k, otay + k, otaz + k, o.torque_a, keep);
-      lanes::store3(otbx + k, otby + k, otbz + k, o.torque_b, keep);
-      lanes::store(phi + k, st.phi, keep);
+      Mask keep = !o.scalar, rare = o.scalar;
+      if (partial) [[unlikely]] {
+        const V lane_index([](auto i) { return static_cast<double>(static_cast<int>(i)); });
+        const Mask alive = lane_index >= static_cast<double>(done - g) && lane_index < static_cast<double>(n_live - g);
+        keep = keep && alive;
+        rare = rare && alive;
+      }
+      lanes::store(od + g, o.d, keep);
+      lanes::store(ox + g, o.x, keep);
+      lanes::store(ofn + g, o.F_jkr, keep);
+      lanes::store(ofd + g, o.F_damp, keep);
+      lanes::store3(ofx + g, ofy + g, ofz + g, o.force_a, keep);
+      lanes::store3(otax + g, otay + g, otaz + g, o.torque_a, keep);
+      lanes::store3(otbx + g, otby + g, otbz + g, o.torque_b, keep);
+      lanes::store(phi + g, st.phi, keep);
       if (lanes::stdx::any_of(o.moved)) {  // MODEL §4.5 corrections moved some pointers
         const Mask moved = keep && o.moved;
-        lanes::store3(bax + k, bay + k, baz + k, st.body_a, moved);
-        lanes::store3(bbx + k, bby + k, bbz + k, st.body_b, moved);
+        lanes::store3(bax + g, bay + g, baz + g, st.body_a, moved);
+        lanes::store3(bbx + g, bby + g, bbz + g, st.body_b, moved);
       }
-      lanes::store3(npx + k, npy + k, npz + k, st.n_prev, keep);
+      lanes::store3(npx + g, npy + g, npz + g, st.n_prev, keep);
       lanes::stdx::where(keep, virial_jkr) += o.d * o.F_jkr;
       lanes::stdx::where(keep, virial_damp) += o.d * o.F_damp;
       lanes::stdx::where(keep, force_jkr) += o.F_jkr;
@@ -203,15 +221,19 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
       lanes::stdx::where(keep, roll) += o.roll;
       lanes::stdx::where(keep, slide) += o.slide;
       lanes::stdx::where(keep, twist) += o.twist;
-      if (lanes::stdx::any_of(o.scalar)) [[unlikely]]
+      if (lanes::stdx::any_of(rare)) [[unlikely]]
         for (std::int64_t i = 0; i < kLanes; ++i)
-          if (o.scalar[i]) flagged[n_flagged++] = k + i;
+          if (rare[i]) flagged[n_flagged++] = g + i;
+      g += kLanes;
+      if (g < end && g + kLanes > end) {  // a partial group left: take the block's last W slots
+        done = g;
+        g = end - kLanes;
+      }
     }
     }
     ForcePassSums rare;
     for (std::size_t f = 0; f < n_flagged; ++f)
       evaluate_slot(laws.at(flagged[f]), p, c, dom.image_rule(), Ldot, inv_damp, damping_dt, flagged[f], out, rare);
-    for (; k < end; ++k) evaluate_slot(laws.at(k), p, c, dom.image_rule(), Ldot, inv_damp, damping_dt, k, out, rare);  // the last block's tail
     ForcePassSums s;
     s.virial_jkr = lanes::stdx::reduce(virial_jkr);
     s.virial_damp = lanes::stdx::reduce(virial_damp);
@@ -227,25 +249,113 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
   });
 }
 
-void GatherIndex::build(const ContactMap& c, std::size_t n) {
-  const std::size_t nc = c.size();
-  start_.assign(n + 1, 0);
-  for (std::size_t s = 0; s < nc; ++s) { ++start_[c.a[s] + 1]; ++start_[c.b[s] + 1]; }
-  for (std::size_t k = 0; k < n; ++k) start_[k + 1] += start_[k];
-  entries_.resize(2 * nc);
-  std::vector<std::int64_t> fill(start_.begin(), start_.end() - 1);
-  for (std::size_t s = 0; s < nc; ++s) {  // slot order within each particle: fixed summation order
-    entries_[fill[c.a[s]]++] = static_cast<std::int64_t>(2 * s);
-    entries_[fill[c.b[s]]++] = static_cast<std::int64_t>(2 * s + 1);
+}  // namespace
+
+ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
+                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
+                                PackedParticles& packed) {
+  packed.pack(p, dom);
+  const auto nc = static_cast<std::int64_t>(c.size());
+  if (nc >= kLanes || nc == 0)
+    return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, packed, nc);
+  // Fewer contacts than lanes: through the lanes on a copy padded with repeats of slot 0.
+  ContactMap padded;
+  padded.a = c.a;
+  padded.b = c.b;
+  for (const auto& f : kContactFields) padded.*f.member = c.*f.member;
+  for (std::int64_t k = nc; k < kLanes; ++k) {
+    padded.a.push_back(c.a[0]);
+    padded.b.push_back(c.b[0]);
+    for (const auto& f : kContactFields) (padded.*f.member).push_back((c.*f.member)[0]);
   }
-  stale_ = false;
+  SlotOutputs padded_out;
+  const ForcePassSums s = evaluate_contact_lanes(law, p, padded, dom, Ldot, damping_dt, first_new, padded_out, init, packed, nc);
+  out.resize(static_cast<std::size_t>(nc));
+  for (std::int64_t k = 0; k < nc; ++k) {
+    for (const auto& f : kContactFields) (c.*f.member)[k] = (padded.*f.member)[k];
+    for (const auto& f : kSlotOutputFields) (out.*f.member)[k] = (padded_out.*f.member)[k];
+    out.broken[k] = padded_out.broken[k];
+  }
+  return s;
+}
+
+namespace {
+std::int64_t partner_of(std::uint64_t key, int side) {  // key = (min id) << 32 | (max id); end a has the min id
+  return static_cast<std::int64_t>(side == 0 ? key & 0xffffffffu : key >> 32);
+}
+}  // namespace
+
+void GatherIndex::add(std::int32_t particle, std::int64_t entry, std::int64_t partner) {
+  const std::int64_t row = particle * capacity_;
+  std::int64_t j = count_[particle]++;
+  for (; j > 0 && partner_[row + j - 1] > partner; --j) {  // keep the row sorted by partner id
+    entry_[row + j] = entry_[row + j - 1];
+    partner_[row + j] = partner_[row + j - 1];
+  }
+  entry_[row + j] = entry;
+  partner_[row + j] = partner;
+}
+
+void GatherIndex::remove(std::int32_t particle, std::int64_t entry) {
+  const std::int64_t row = particle * capacity_, n = count_[particle];
+  std::int64_t j = 0;
+  while (entry_[row + j] != entry) ++j;
+  for (; j + 1 < n; ++j) {
+    entry_[row + j] = entry_[row + j + 1];
+    partner_[row + j] = partner_[row + j + 1];
+  }
+  --count_[particle];
+}
+
+void GatherIndex::renumber(std::int32_t particle, std::int64_t from, std::int64_t to) {
+  const std::int64_t row = particle * capacity_;
+  std::int64_t j = 0;
+  while (entry_[row + j] != from) ++j;
+  entry_[row + j] = to;  // same partner: the order holds
+}
+
+void GatherIndex::rebuild(const ContactMap& c, std::size_t n) {
+  std::vector<std::int64_t> count(n, 0);
+  for (std::size_t s = 0; s < c.size(); ++s) { ++count[c.a[s]]; ++count[c.b[s]]; }
+  const std::int64_t most = count.empty() ? 0 : *std::max_element(count.begin(), count.end());
+  while (capacity_ < most + 1) capacity_ *= 2;  // room for one more before the next rebuild
+  count_.assign(n, 0);
+  entry_.assign(n * static_cast<std::size_t>(capacity_), 0);
+  partner_.assign(entry_.size(), 0);
+  for (std::size_t s = 0; s < c.size(); ++s) {
+    add(c.a[s], static_cast<std::int64_t>(2 * s), partner_of(c.key[s], 0));
+    add(c.b[s], static_cast<std::int64_t>(2 * s + 1), partner_of(c.key[s], 1));
+  }
+  ++rebuilds_;
+}
+
+void GatherIndex::sync(ContactMap& c, std::size_t n) {
+  bool full = c.renumbered() || count_.size() != n;
+  for (const auto& ch : c.changes()) {
+    if (full) break;
+    if (ch.insert) {
+      if (count_[ch.a] == capacity_ || count_[ch.b] == capacity_) { full = true; break; }  // a row is full: grow
+      add(ch.a, 2 * ch.slot, partner_of(ch.key, 0));
+      add(ch.b, 2 * ch.slot + 1, partner_of(ch.key, 1));
+    } else {
+      remove(ch.a, 2 * ch.slot);
+      remove(ch.b, 2 * ch.slot + 1);
+      if (ch.last != ch.slot) {
+        renumber(ch.a_last, 2 * ch.last, 2 * ch.slot);
+        renumber(ch.b_last, 2 * ch.last + 1, 2 * ch.slot + 1);
+      }
+    }
+  }
+  if (full) rebuild(c, n);
+  c.forget_changes();
 }
 
 double GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& dom) const {
   const auto n = static_cast<std::int64_t>(p.size());
   double t2max = 0;
-  const std::int64_t* __restrict start = start_.data();
-  const std::int64_t* __restrict entries = entries_.data();
+  const std::int64_t* __restrict count = count_.data();
+  const std::int64_t* __restrict entries = entry_.data();
+  const std::int64_t capacity = capacity_;
   const double* __restrict fx = out.fx.data();
   const double* __restrict fy = out.fy.data();
   const double* __restrict fz = out.fz.data();
@@ -261,7 +371,7 @@ double GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& d
     double f_x = 0, f_y = 0, f_z = 0, t_x = 0, t_y = 0, t_z = 0;
     // Branch-free: which end a slot entry is for is as good as random, so a branch on it
     // would be mispredicted half the time. End a gets +F and T_a, end b −F and T_b.
-    for (std::int64_t e = start[k]; e < start[k + 1]; ++e) {
+    for (std::int64_t e = k * capacity; e < k * capacity + count[k]; ++e) {
       const auto s = static_cast<std::size_t>(entries[e] >> 1);
       const auto side = static_cast<std::size_t>(entries[e] & 1);
       const double sign = 1.0 - 2.0 * static_cast<double>(side);

@@ -39,19 +39,29 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
 ForcePassSums evaluate_contacts_scalar(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                        double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init);
 
-// For particle k the entries [start[k], start[k+1]) are 2 slot + side (0: end a, 1: end b),
-// in slot order: a fixed summation order per particle.
+// Which slot results each particle sums, and in which order: for particle k the entries
+// 2 slot + side (0: end a, 1: end b), in the order of the partners' ids — a fixed summation
+// order per particle that is a property of the contact network alone, not of the slot order
+// (which depends on storage order, rebuild schedule and, under MPI, the rank). Up to
+// `capacity` entries per particle in one row each (grown when a particle needs more); kept
+// up to date from the ContactMap's change log, rebuilt only when the log cannot say.
 class GatherIndex {
  public:
-  void mark_stale() { stale_ = true; }
-  bool stale() const { return stale_; }
-  void build(const ContactMap& c, std::size_t n_particles);
+  // Follows c's changes since the last sync (or rebuilds); then c's log is spent.
+  void sync(ContactMap& c, std::size_t n_particles);
   // F and T of every particle from the slot outputs; returns max |T|².
   double gather(Particles& p, const SlotOutputs& out, const Domain& dom) const;
+  std::int64_t rebuilds() const { return rebuilds_; }
 
  private:
-  std::vector<std::int64_t> start_, entries_;
-  bool stale_ = true;
+  void rebuild(const ContactMap& c, std::size_t n_particles);
+  void add(std::int32_t particle, std::int64_t entry, std::int64_t partner);
+  void remove(std::int32_t particle, std::int64_t entry);
+  void renumber(std::int32_t particle, std::int64_t from, std::int64_t to);
+  std::int64_t capacity_ = 8;
+  std::vector<std::int64_t> count_;          // entries per particle
+  std::vector<std::int64_t> entry_, partner_;  // row k: [k capacity, k capacity + count_[k])
+  std::int64_t rebuilds_ = 0;
 };
 
 }  // namespace dustdem

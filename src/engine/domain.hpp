@@ -48,14 +48,16 @@ class Domain {
   void particles_permuted() { search_.particles_permuted(); }
 
   // Σ over [0, n) in fixed blocks: block(begin, end) returns one block's Sums, which are added
-  // to `init` in block order (Sums::operator+=). Independent of the thread count.
+  // to `init` in block order (Sums::operator+=). Independent of the thread count. Blocks
+  // hold kBlock items, the last one the remainder too (kBlock to 2 kBlock − 1 items): only a
+  // lone block of n < kBlock items is shorter (the vector contact pass relies on it).
   template <class Sums, class BlockFn>
   Sums sum_blocks(std::int64_t n, Sums init, BlockFn&& block) const {
-    const std::int64_t blocks = (n + kBlock - 1) / kBlock;
+    const std::int64_t blocks = n <= 0 ? 0 : std::max<std::int64_t>(1, n / kBlock);
     std::vector<Sums> partial(static_cast<std::size_t>(blocks));
 #pragma omp parallel for schedule(static) if (blocks > parallel_min_ / kBlock)
     for (std::int64_t blk = 0; blk < blocks; ++blk)
-      partial[static_cast<std::size_t>(blk)] = block(blk * kBlock, std::min(n, (blk + 1) * kBlock));
+      partial[static_cast<std::size_t>(blk)] = block(blk * kBlock, blk + 1 == blocks ? n : (blk + 1) * kBlock);
     for (const Sums& s : partial) init += s;
     return init;
   }

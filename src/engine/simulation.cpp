@@ -48,7 +48,7 @@ void Simulation::drift() {
 void Simulation::update_neighbours() {
   const bool force_resort = cfg_.resort_every > 0 && (step_ + 1) % cfg_.resort_every == 0;
   if (force_resort || candidates_.stale(dom_.length()))
-    if (candidates_.rebuild(p_, c_, dom_, force_resort || cfg_.resort_every < 0)) gather_.mark_stale();
+    candidates_.rebuild(p_, c_, dom_, force_resort || cfg_.resort_every < 0);
 }
 
 void Simulation::form_new_contacts() {
@@ -56,7 +56,6 @@ void Simulation::form_new_contacts() {
   const auto touching = candidates_.take_touching(p_, dom_, law_.normal);
   if (touching.empty()) return;
   form_contacts(touching, p_, c_, dom_, law_.normal, lost_);
-  gather_.mark_stale();
 }
 
 void Simulation::evaluate_forces(bool advance_state) {
@@ -84,12 +83,11 @@ void Simulation::evaluate_forces(bool advance_state) {
 void Simulation::remove_broken() {
   if (broken_ == 0) return;
   remove_broken_contacts(law_, p_, c_, out_, dom_, candidates_, lost_);
-  gather_.mark_stale();
   broken_ = 0;
 }
 
 void Simulation::gather_forces() {
-  if (gather_.stale()) gather_.build(c_, p_.size());
+  gather_.sync(c_, p_.size());
   torque2_max_ = gather_.gather(p_, out_, dom_);
 }
 

@@ -46,7 +46,6 @@ Simulation::Simulation(const SimulationConfig& config, const std::vector<Vec3>& 
   }
   for (const auto& b : bonds) create_contact(p_, c_, dom_, static_cast<std::int32_t>(b.i), static_cast<std::int32_t>(b.j));
   candidates_.rebuild(p_, c_, dom_, cfg_.resort_every != 0);
-  gather_.mark_stale();
   refresh_forces();
 }
 
@@ -90,7 +89,6 @@ Simulation::Simulation(const SimulationConfig& config, EngineState st) : cfg_(co
   out_.broken.assign(nc, 0);
   sums_ = st.sums;
   lost_ = st.lost;
-  gather_.mark_stale();
   omega2_max_ = max_omega2(p_);
   for (std::size_t k = 0; k < p_.size(); ++k)
     torque2_max_ = std::max(torque2_max_, p_.tx[k] * p_.tx[k] + p_.ty[k] * p_.ty[k] + p_.tz[k] * p_.tz[k]);

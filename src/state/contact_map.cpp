@@ -14,6 +14,7 @@ void ContactMap::rebuild_hash(std::size_t capacity) {
   while (cap < 2 * capacity) cap <<= 1;
   table_key_.assign(cap, 0);
   table_slot_.assign(cap, -1);
+  log_renumbered();
   for (std::size_t s = 0; s < key.size(); ++s) hash_insert(key[s], static_cast<std::int64_t>(s));
 }
 
@@ -63,12 +64,20 @@ std::size_t ContactMap::insert(std::uint64_t k, std::int32_t ia, std::int32_t ib
   phi.push_back(twist);
   npx.push_back(n_prev.x); npy.push_back(n_prev.y); npz.push_back(n_prev.z);
   hash_insert(k, static_cast<std::int64_t>(s));
+  log({true, static_cast<std::int64_t>(s), static_cast<std::int64_t>(s), ia, ib, ia, ib, k, k});
   return s;
+}
+
+void ContactMap::log(const Change& ch) {
+  if (renumbered_) return;  // the follower rebuilds anyway
+  if (changes_.size() > size() + 1024) return log_renumbered();  // replaying would cost more than a rebuild
+  changes_.push_back(ch);
 }
 
 void ContactMap::erase(std::size_t s) {
   hash_erase(key[s]);
   const std::size_t last = size() - 1;
+  log({false, static_cast<std::int64_t>(s), static_cast<std::int64_t>(last), a[s], b[s], a[last], b[last], key[s], key[last]});
   if (s != last) {
     a[s] = a[last]; b[s] = b[last]; key[s] = key[last];
     for (const auto& f : kContactFields) (this->*f.member)[s] = (this->*f.member)[last];
@@ -83,6 +92,7 @@ void ContactMap::clear() {
   a.clear(); b.clear(); key.clear();
   table_key_.clear();
   table_slot_.clear();
+  log_renumbered();
 }
 
 void ContactMap::remap_particles(const std::vector<std::int64_t>& new_index) {
@@ -90,6 +100,7 @@ void ContactMap::remap_particles(const std::vector<std::int64_t>& new_index) {
     a[s] = static_cast<std::int32_t>(new_index[a[s]]);
     b[s] = static_cast<std::int32_t>(new_index[b[s]]);
   }
+  log_renumbered();
 }
 
 void ContactMap::reorder_slots(const std::vector<std::int64_t>& order) {

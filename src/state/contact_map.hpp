@@ -39,7 +39,25 @@ class ContactMap {
   // new slot k = old slot order[k]; rebuilds the hash.
   void reorder_slots(const std::vector<std::int64_t>& order);
 
+  // The inserts and erases since the last forget_changes(), in order, for an index kept beside
+  // the map (GatherIndex) to follow without a rebuild. `renumbered()`: a change the log does
+  // not describe (particle remap, slot reorder, clear, rehash, or a log grown longer than a
+  // rebuild) happened, and such an index must be rebuilt. Scratch: not part of the state.
+  struct Change {
+    bool insert;                    // else erase
+    std::int64_t slot, last;        // erase: slot s, and the last slot moved into it (== s: none)
+    std::int32_t a, b, a_last, b_last;
+    std::uint64_t key, key_last;
+  };
+  const std::vector<Change>& changes() const { return changes_; }
+  bool renumbered() const { return renumbered_; }
+  void forget_changes() { changes_.clear(); renumbered_ = false; }
+
  private:
+  void log(const Change& ch);
+  void log_renumbered() { changes_.clear(); renumbered_ = true; }
+  std::vector<Change> changes_;
+  bool renumbered_ = true;
   void rebuild_hash(std::size_t capacity);
   void hash_insert(std::uint64_t k, std::int64_t slot);
   void hash_erase(std::uint64_t k);

@@ -1,0 +1,117 @@
+// The gather index against a brute-force oracle: after random creations and removals of
+// contacts (followed from the ContactMap's change log, not rebuilt), every particle's force
+// and torque equal, bit for bit, the sum over its contacts taken in the order of the
+// partners' ids; and the index rebuilt from scratch gives the same bits.
+#include <doctest/doctest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "engine/contact_force_pass.hpp"
+
+using namespace dustdem;
+
+namespace {
+
+constexpr std::size_t kN = 40;
+
+struct Network {
+  Particles p;
+  ContactMap c;
+  SlotOutputs out;
+  std::mt19937_64 rng{17};
+  std::uniform_real_distribution<double> u{-1.0, 1.0};
+
+  Network() {
+    p.resize(kN);
+    for (std::size_t k = 0; k < kN; ++k) p.id[k] = static_cast<std::int64_t>((k * 13) % kN);  // ids not in storage order
+  }
+  void connect(std::int32_t i, std::int32_t j) {
+    if (p.id[i] > p.id[j]) std::swap(i, j);
+    if (i == j || c.find(pair_key(p.id[i], p.id[j])) >= 0) return;
+    c.insert(pair_key(p.id[i], p.id[j]), i, j, {}, {}, 0.0, {});
+    out.resize(c.size());  // fresh values for every slot below
+  }
+  void disconnect(std::size_t s) {
+    c.erase(s);
+    out.erase(s);
+  }
+  void fill_outputs() {
+    for (const auto& f : kSlotOutputFields)
+      for (double& v : out.*f.member) v = u(rng) * std::ldexp(1.0, static_cast<int>(rng() % 40) - 20);  // wide range: order matters
+  }
+};
+
+// F and T of particle k summed over its contacts in partner-id order, by brute force.
+std::vector<double> oracle(const Network& w) {
+  std::vector<double> ft(6 * kN, 0.0);
+  for (std::size_t k = 0; k < kN; ++k) {
+    std::vector<std::pair<std::int64_t, std::size_t>> mine;  // (partner id, 2 slot + side)
+    for (std::size_t s = 0; s < w.c.size(); ++s) {
+      if (static_cast<std::size_t>(w.c.a[s]) == k) mine.push_back({w.p.id[w.c.b[s]], 2 * s});
+      if (static_cast<std::size_t>(w.c.b[s]) == k) mine.push_back({w.p.id[w.c.a[s]], 2 * s + 1});
+    }
+    std::sort(mine.begin(), mine.end());
+    double f[6] = {0, 0, 0, 0, 0, 0};
+    for (const auto& [partner, e] : mine) {
+      const std::size_t s = e / 2;
+      const double sign = (e & 1) ? -1.0 : 1.0;
+      f[0] += sign * w.out.fx[s];
+      f[1] += sign * w.out.fy[s];
+      f[2] += sign * w.out.fz[s];
+      f[3] += (e & 1) ? w.out.tbx[s] : w.out.tax[s];
+      f[4] += (e & 1) ? w.out.tby[s] : w.out.tay[s];
+      f[5] += (e & 1) ? w.out.tbz[s] : w.out.taz[s];
+    }
+    for (int q = 0; q < 6; ++q) ft[6 * k + static_cast<std::size_t>(q)] = f[q];
+  }
+  return ft;
+}
+
+std::vector<double> gathered(GatherIndex& index, Network& w) {
+  index.sync(w.c, kN);
+  index.gather(w.p, w.out, Domain());
+  std::vector<double> ft(6 * kN);
+  for (std::size_t k = 0; k < kN; ++k) {
+    ft[6 * k + 0] = w.p.fx[k]; ft[6 * k + 1] = w.p.fy[k]; ft[6 * k + 2] = w.p.fz[k];
+    ft[6 * k + 3] = w.p.tx[k]; ft[6 * k + 4] = w.p.ty[k]; ft[6 * k + 5] = w.p.tz[k];
+  }
+  return ft;
+}
+
+}  // namespace
+
+TEST_CASE("gather index: followed through 3000 creations and removals, bitwise equal to the oracle and to a rebuild") {
+  Network w;
+  GatherIndex followed;
+  std::size_t checks = 0, max_row = 0;
+  for (int round = 0; round < 300; ++round) {
+    for (int op = 0; op < 10; ++op) {
+      // Mostly creations early on, so some particles collect more contacts than a row holds.
+      if (w.c.size() < 10 || w.rng() % 100 < (round < 100 ? 80u : 52u))
+        w.connect(static_cast<std::int32_t>(w.rng() % (round < 50 ? 6 : kN)), static_cast<std::int32_t>(w.rng() % kN));
+      else
+        w.disconnect(w.rng() % w.c.size());
+    }
+    w.fill_outputs();
+    const auto expect = oracle(w);
+    CHECK(gathered(followed, w) == expect);
+    ContactMap copy = w.c;  // a fresh index over the same map: a rebuild
+    copy.rehash();
+    GatherIndex fresh;
+    Network same = w;
+    same.c = copy;
+    CHECK(gathered(fresh, same) == expect);
+    ++checks;
+    std::vector<std::size_t> row(kN, 0);
+    for (std::size_t s = 0; s < w.c.size(); ++s) { ++row[w.c.a[s]]; ++row[w.c.b[s]]; }
+    max_row = std::max(max_row, *std::max_element(row.begin(), row.end()));
+  }
+  MESSAGE("checks " << checks << ", contacts " << w.c.size() << ", most contacts of one particle " << max_row
+                    << ", rebuilds of the followed index " << followed.rebuilds());
+  CHECK(max_row > 8);                  // rows had to grow
+  CHECK(followed.rebuilds() < 10);     // the log was followed, not rebuilt every round
+}
