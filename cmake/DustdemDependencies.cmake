@@ -30,3 +30,17 @@ target_link_libraries(dustdem_deps INTERFACE Eigen3::Eigen OpenMP::OpenMP_CXX CL
 target_include_directories(dustdem_deps SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
 target_link_libraries(dustdem_deps INTERFACE ${HDF5_C_LIBRARIES})
 target_compile_definitions(dustdem_deps INTERFACE ${HDF5_DEFINITIONS})
+
+# MPI (Debian's Open MPI: openmpi-bin, libopenmpi-dev) for the domain decomposition of
+# src/parallel. Optional: without it the same sources build a one-rank binary.
+option(DUSTDEM_MPI "Build with MPI (the domain decomposition of src/parallel)" ON)
+if(DUSTDEM_MPI)
+  find_package(MPI QUIET COMPONENTS CXX)
+  if(MPI_CXX_FOUND)
+    target_link_libraries(dustdem_deps INTERFACE MPI::MPI_CXX)
+    target_compile_definitions(dustdem_deps INTERFACE DUSTDEM_HAVE_MPI=1)
+    message(STATUS "dustdem: MPI found (${MPI_CXX_LIBRARY_VERSION_STRING}): mpirun -np R dustdem … decomposes the box")
+  else()
+    message(STATUS "dustdem: MPI not found (Debian: libopenmpi-dev): a one-rank build")
+  endif()
+endif()

@@ -85,3 +85,18 @@ if(DUSTDEM_SANITIZE)
   set_tests_properties(${dustdem_all_tests} PROPERTIES ENVIRONMENT
                        "ASAN_OPTIONS=allocator_may_return_null=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/fuzz/lsan.supp")
 endif()
+
+# The domain decomposition on R = 1 … 4 ranks (oversubscribed: this machine has 2 cores).
+if(MPI_CXX_FOUND AND DUSTDEM_MPI)
+  add_executable(test_mpi_decomposition mpi/test_mpi_decomposition.cpp)
+  target_link_libraries(test_mpi_decomposition PRIVATE dustdem_core)
+  foreach(ranks 1 2 3 4)
+    add_test(NAME test_mpi_decomposition_np${ranks}
+             COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:test_mpi_decomposition> 20000)
+    set_tests_properties(test_mpi_decomposition_np${ranks} PROPERTIES
+      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  endforeach()
+else()
+  add_test(NAME test_mpi_decomposition COMMAND ${CMAKE_COMMAND} -E echo "skipped: dustdem was built without MPI (Debian: libopenmpi-dev)")
+  set_tests_properties(test_mpi_decomposition PROPERTIES SKIP_REGULAR_EXPRESSION "skipped")
+endif()

@@ -7,6 +7,7 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libhdf5-dev libcli11-dev libspdlog-dev libfmt-dev doctest-dev
   python3 python3-numpy python3-matplotlib python3-h5py
+  openmpi-bin libopenmpi-dev
 )
 
 missing=()

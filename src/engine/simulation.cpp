@@ -1,5 +1,6 @@
 #include "engine/simulation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -8,7 +9,37 @@
 namespace dustdem {
 
 double Simulation::filling_factor() const {
-  return 4.0 * std::numbers::pi * mat_.r1 * mat_.r1 * mat_.r1 * static_cast<double>(p_.size()) / (3.0 * dom_.volume());
+  return 4.0 * std::numbers::pi * mat_.r1 * mat_.r1 * mat_.r1 * static_cast<double>(total_particles()) / (3.0 * dom_.volume());
+}
+
+std::int64_t Simulation::total_particles() const { return dd_ ? total_particles_ : static_cast<std::int64_t>(p_.size()); }
+
+std::int64_t Simulation::total_contacts() const {
+  if (!dd_) return static_cast<std::int64_t>(c_.size());
+  std::int64_t mine = 0;  // each contact counted by the rank that owns its end a
+  for (std::size_t s = 0; s < c_.size(); ++s) mine += static_cast<std::size_t>(c_.a[s]) < dd_->n_owned() ? 1 : 0;
+  return dd_->comm().sum(mine);
+}
+
+Particles Simulation::whole_particles() const { return dd_ ? dd_->gather_owned(p_) : p_; }
+
+void Simulation::decompose(const Communicator& comm) {
+  total_particles_ = static_cast<std::int64_t>(p_.size());
+  if (mat_.delta_c >= candidates_.cutoff() - 2 * mat_.r1)
+    throw std::invalid_argument("domain decomposition: the Verlet skin must exceed the longest contact's stretch delta_c");
+  dd_ = std::make_shared<DomainDecomposition>(comm, candidates_.cutoff());
+  dd_->scatter_whole(p_, c_, dom_.length());
+  candidates_.rebuild(p_, c_, dom_, false);
+}
+
+void Simulation::reduce_maxima_over_owned() {
+  double w2 = 0, t2 = 0;
+  for (std::size_t k = 0; k < dd_->n_owned(); ++k) {
+    w2 = std::max(w2, p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k]);
+    t2 = std::max(t2, p_.tx[k] * p_.tx[k] + p_.ty[k] * p_.ty[k] + p_.tz[k] * p_.tz[k]);
+  }
+  omega2_max_ = dd_->comm().max(w2);
+  torque2_max_ = dd_->comm().max(t2);
 }
 
 // MODEL §5, one phase per line, each timed.
@@ -43,9 +74,17 @@ void Simulation::drift() {
   candidates_.add_drift(moved);
   t_ = t_new;
   dom_.set_length(L_new);
+  if (dd_) dd_->update_ghosts(p_);
 }
 
 void Simulation::update_neighbours() {
+  if (dd_) {  // all ranks rebuild together; the storage order is the decomposition's
+    if (dd_->comm().any(candidates_.stale(dom_.length()))) {
+      dd_->redistribute(p_, c_, dom_.length());
+      candidates_.rebuild(p_, c_, dom_, false);
+    }
+    return;
+  }
   const bool force_resort = cfg_.resort_every > 0 && (step_ + 1) % cfg_.resort_every == 0;
   if (force_resort || candidates_.stale(dom_.length()))
     candidates_.rebuild(p_, c_, dom_, force_resort || cfg_.resort_every < 0);
@@ -53,7 +92,11 @@ void Simulation::update_neighbours() {
 
 void Simulation::form_new_contacts() {
   first_new_slot_ = c_.size();  // new contacts are appended: slots from here were made this step
-  const auto touching = candidates_.take_touching(p_, dom_, law_.normal);
+  auto touching = candidates_.take_touching(p_, dom_, law_.normal);
+  if (dd_) {  // a pair of two ghosts is the business of their owners
+    const auto n_owned = static_cast<std::int32_t>(dd_->n_owned());
+    std::erase_if(touching, [n_owned](const CandidatePair& pr) { return pr.a >= n_owned && pr.b >= n_owned; });
+  }
   if (touching.empty()) return;
   form_contacts(touching, p_, c_, dom_, law_.normal, lost_);
 }
@@ -89,6 +132,8 @@ void Simulation::remove_broken() {
 void Simulation::gather_forces() {
   gather_.sync(c_, p_.size());
   torque2_max_ = gather_.gather(p_, out_, dom_);
+  if (dd_)  // a ghost's force is its owner's business: here it only drifts with the values sent
+    for (std::size_t k = dd_->n_owned(); k < p_.size(); ++k) p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0;
 }
 
 void Simulation::second_kick() {
@@ -97,6 +142,8 @@ void Simulation::second_kick() {
   kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(s, p_.size());
   flow_virial_ = dom_.box().rate(t_) / dom_.length() * mat_.m * (s.xv.x + s.xv.y + s.xv.z);
   omega2_max_ = s.w2max;
+  // The small-angle choice of the next drift must be the single process's: over own particles, all ranks.
+  if (dd_) reduce_maxima_over_owned();
 }
 
 }  // namespace dustdem

@@ -17,6 +17,7 @@
 #include "jkr.hpp"
 #include "model/material.hpp"
 #include "engine/phase_timer.hpp"
+#include "parallel/domain_decomposition.hpp"
 #include "state/engine_state.hpp"
 
 namespace dustdem {
@@ -86,6 +87,17 @@ class Simulation {
   Vec3 linear_momentum() const { return dustdem::linear_momentum(mat_.m, p_); }
   Vec3 angular_momentum() const { return dustdem::angular_momentum(mat_.m, mat_.I, p_); }
 
+  // Under MPI: from the whole state (the same on every rank), this rank keeps its share —
+  // its particles, their ghosts, the contacts that touch its particles — and steps only that
+  // from now on (parallel/domain_decomposition.hpp). The trajectory stays bitwise the one of a
+  // single process. Supported so far: step(), run() and the accessors below marked "whole".
+  void decompose(const Communicator& comm);
+  const DomainDecomposition* decomposition() const { return dd_.get(); }
+  // whole: the number of particles and of contacts over all ranks, and every particle by id.
+  std::int64_t total_particles() const;
+  std::int64_t total_contacts() const;
+  Particles whole_particles() const;
+
   PhaseTimers& timers() { return timers_; }
   std::int64_t rebuilds() const { return candidates_.rebuilds(); }
   // Recompute forces from the current state without advancing φ (after tests set velocities).
@@ -127,6 +139,9 @@ class Simulation {
   double omega2_max_ = 0;   // max |ω|² at the last integer step
   double torque2_max_ = 0;  // max |T|² of the last force evaluation
   PhaseTimers timers_;
+  std::shared_ptr<DomainDecomposition> dd_;  // null: one process holds everything
+  std::int64_t total_particles_ = 0;
+  void reduce_maxima_over_owned();  // under MPI: max |ω|², |T|² over the own particles, all ranks
 };
 
 }  // namespace dustdem
