@@ -94,7 +94,7 @@ if(MPI_CXX_FOUND AND DUSTDEM_MPI)
     add_test(NAME test_mpi_decomposition_np${ranks}
              COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} ${ranks} $<TARGET_FILE:test_mpi_decomposition> 20000)
     set_tests_properties(test_mpi_decomposition_np${ranks} PROPERTIES
-      ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+      TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
   endforeach()
 else()
   add_test(NAME test_mpi_decomposition COMMAND ${CMAKE_COMMAND} -E echo "skipped: dustdem was built without MPI (Debian: libopenmpi-dev)")

@@ -87,6 +87,10 @@ void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, doubl
   decomposition_ = Decomposition::balanced(processor_grid(R), comm_.all_gather(sx), comm_.all_gather(sy), comm_.all_gather(sz));
   std::vector<int> owner(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) owner[k] = decomposition_.owner(scaled(p.x[k], L), scaled(p.y[k], L), scaled(p.z[k], L));
+  std::int64_t leaving = 0;
+  if (redistributions_ > 0)
+    for (std::size_t k = 0; k < p.size(); ++k) leaving += mine[k] && owner[k] != me ? 1 : 0;
+  migrations_ += comm_.sum(leaving);
 
   // 2. Own particles to their new owners, each contact with an own end to the owners of both ends.
   std::vector<std::vector<char>> particles_out(static_cast<std::size_t>(R)), contacts_out(static_cast<std::size_t>(R));
@@ -225,6 +229,27 @@ void DomainDecomposition::update_ghosts(Particles& p) const {
     for (std::size_t g = 0; g < recv_count_[k]; ++g)
       for (std::size_t f = 0; f < kKinematicFields; ++f)
         (p.*kParticleFields[f].member)[recv_begin_[k] + g] = in[k][g * kKinematicFields + f];
+}
+
+std::vector<std::pair<std::uint64_t, std::vector<double>>> DomainDecomposition::gather_contacts(const Particles& p,
+                                                                                             const ContactMap& c) const {
+  (void)p;
+  std::vector<std::int64_t> keys;
+  std::vector<double> fields;
+  for (std::size_t s = 0; s < c.size(); ++s) {
+    if (static_cast<std::size_t>(c.a[s]) >= n_owned_) continue;
+    keys.push_back(static_cast<std::int64_t>(c.key[s]));
+    for (const auto& f : kContactFields) fields.push_back((c.*f.member)[s]);
+  }
+  const auto all_keys = comm_.all_gather(keys);
+  const auto all_fields = comm_.all_gather(fields);
+  constexpr std::size_t m = std::size(kContactFields);
+  std::vector<std::pair<std::uint64_t, std::vector<double>>> out;
+  for (std::size_t k = 0; k < all_keys.size(); ++k)
+    out.push_back({static_cast<std::uint64_t>(all_keys[k]), std::vector<double>(all_fields.begin() + static_cast<std::ptrdiff_t>(k * m),
+                                                                                all_fields.begin() + static_cast<std::ptrdiff_t>((k + 1) * m))});
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 Particles DomainDecomposition::gather_owned(const Particles& p) const {

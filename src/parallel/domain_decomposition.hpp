@@ -42,8 +42,14 @@ class DomainDecomposition {
   double imbalance() const { return imbalance_; }
   std::int64_t redistributions() const { return redistributions_; }
 
+  // Own particles that moved to another rank, summed over ranks and redistributions.
+  std::int64_t migrations() const { return migrations_; }
+
   // The whole state by particle id, gathered on every rank (for tests and one-rank outputs).
   Particles gather_owned(const Particles& p) const;
+  // Every contact's key and spring state (kContactFields), by key, gathered on every rank;
+  // each contact comes from the rank that owns its end a.
+  std::vector<std::pair<std::uint64_t, std::vector<double>>> gather_contacts(const Particles& p, const ContactMap& c) const;
 
  private:
   void redistribute_marked(Particles& p, ContactMap& c, double L, const std::vector<char>& mine);
@@ -55,7 +61,7 @@ class DomainDecomposition {
   std::vector<std::vector<std::int64_t>> send_;      // per partner: own particles it holds as ghosts
   std::vector<std::size_t> recv_begin_, recv_count_;  // per partner: where its ghosts lie here
   double imbalance_ = 1.0;
-  std::int64_t redistributions_ = 0;
+  std::int64_t redistributions_ = 0, migrations_ = 0;
 };
 
 }  // namespace dustdem
