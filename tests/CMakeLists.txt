@@ -96,6 +96,8 @@ if(MPI_CXX_FOUND AND DUSTDEM_MPI)
     set_tests_properties(test_mpi_decomposition_np${ranks} PROPERTIES
       TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
   endforeach()
+  add_test(NAME test_mpi_fault COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi_fault.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dustdem>)
+  set_tests_properties(test_mpi_fault PROPERTIES TIMEOUT 300)
 else()
   add_test(NAME test_mpi_decomposition COMMAND ${CMAKE_COMMAND} -E echo "skipped: dustdem was built without MPI (Debian: libopenmpi-dev)")
   set_tests_properties(test_mpi_decomposition PROPERTIES SKIP_REGULAR_EXPRESSION "skipped")

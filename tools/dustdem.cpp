@@ -3,17 +3,29 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <new>
+#include <stdexcept>
 #include <string>
 
 #include <spdlog/spdlog.h>
 
 #include "app/commands.hpp"
+#include "parallel/communicator.hpp"
 #include "dustdem_version.hpp"
 
 namespace {
 std::string subcommand_name(const CLI::App& app) {
   const auto subs = app.get_subcommands();
   return subs.empty() ? std::string("(no subcommand)") : subs.front()->get_name();
+}
+// Under mpirun a message names the rank that failed.
+std::string rank_prefix(const dustdem::Communicator& w) {
+  return w.distributed() ? "rank " + std::to_string(w.rank()) + " of " + std::to_string(w.size()) + ": " : std::string();
+}
+// One rank's failure stops every rank (the others would wait for it forever).
+int stop(const dustdem::Communicator& w, int code) {
+  if (w.distributed()) dustdem::Communicator::abort_all(code);
+  dustdem::Communicator::finalize();
+  return code;
 }
 }  // namespace
 
@@ -24,7 +36,14 @@ int main(int argc, char** argv) {
   std::string log_level = "info";
   app.add_option("--log-level", log_level, "trace, debug, info, warn, error, critical, off")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "critical", "off"}));
-  app.parse_complete_callback([&] { spdlog::set_level(spdlog::level::from_str(log_level)); });
+  const dustdem::Communicator& world = dustdem::Communicator::world();
+  app.parse_complete_callback([&] {
+    spdlog::set_level(spdlog::level::from_str(log_level));
+    const std::string sub = subcommand_name(app);
+    if (world.distributed() && sub != "bench")
+      throw std::runtime_error("dustdem " + sub + " runs as one process so far; under mpirun with " + std::to_string(world.size()) +
+                               " ranks only 'dustdem bench' decomposes the box");
+  });
 
   dustdem::app::add_material_command(app);
   dustdem::app::add_check_kernels_command(app);
@@ -41,12 +60,13 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   } catch (const std::bad_alloc&) {
-    spdlog::error("dustdem {}: out of memory (std::bad_alloc): the input asks for more memory than this machine has, or is corrupt",
-                  subcommand_name(app));
-    return 1;
+    spdlog::error("{}dustdem {}: out of memory (std::bad_alloc): the input asks for more memory than this machine has, or is corrupt",
+                  rank_prefix(world), subcommand_name(app));
+    return stop(world, 1);
   } catch (const std::exception& e) {
-    spdlog::error("{}", e.what());
-    return 1;
+    spdlog::error("{}{}", rank_prefix(world), e.what());
+    return stop(world, 1);
   }
+  dustdem::Communicator::finalize();
   return 0;
 }

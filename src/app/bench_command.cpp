@@ -14,6 +14,7 @@
 #include "io/checkpoint_file.hpp"
 #include "run/run_config.hpp"
 #include "engine/simulation.hpp"
+#include "parallel/communicator.hpp"
 
 namespace dustdem::app {
 
@@ -60,32 +61,50 @@ void add_bench_command(CLI::App& app) {
   cmd->add_flag("--scalar-kernel", o->scalar_pass, "time the scalar reference contact pass instead of the vector one");
   cmd->callback([o] {
     if (o->threads > 0) omp_set_num_threads(o->threads);
+    const Communicator& comm = Communicator::world();
     Simulation sim = make_workload(*o);
+    if (comm.distributed()) sim.decompose(comm);  // under mpirun: bricks, ghosts, migration
     sim.run(200);
     sim.timers().reset();
     std::int64_t contact_steps = 0;
+    comm.barrier();
+    const std::int64_t bytes0 = comm.bytes_sent();
+    const double comm0 = comm.seconds_in_communication();
     const auto t0 = std::chrono::steady_clock::now();
     for (std::int64_t k = 0; k < o->steps; ++k) {
       sim.step();
-      contact_steps += static_cast<std::int64_t>(sim.contacts().size());
+      contact_steps += static_cast<std::int64_t>(sim.contacts().size());  // this rank's (with the straddling ones)
     }
+    comm.barrier();
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto n = static_cast<double>(sim.particles().size());
-    const double ps = n * static_cast<double>(o->steps) / s, cs = static_cast<double>(contact_steps) / s;
-    const double mean_Z = 2.0 * static_cast<double>(sim.contacts().size()) / n;
+    const double bytes_per_step = static_cast<double>(comm.max(static_cast<double>(comm.bytes_sent() - bytes0))) / static_cast<double>(o->steps);
+    const double comm_s = comm.max(comm.seconds_in_communication() - comm0);
+    const double imbalance = sim.decomposition() ? sim.decomposition()->imbalance() : 1.0;
+    const auto n = static_cast<double>(sim.total_particles());
+    const double total_contacts = static_cast<double>(sim.total_contacts());
+    const double ps = n * static_cast<double>(o->steps) / s;
+    const double cs = comm.distributed() ? total_contacts * static_cast<double>(o->steps) / s : static_cast<double>(contact_steps) / s;
+    const double mean_Z = 2.0 * total_contacts / n;
     const int threads = omp_get_max_threads();
+    if (comm.rank() != 0) return;
     if (o->json) {
       std::string phases;
       for (int p = 0; p < static_cast<int>(Phase::Count); ++p)
         phases += fmt::format("{}\"{}\": {:.6g}", p ? ", " : "", kPhaseNames[p], sim.timers().seconds(static_cast<Phase>(p)));
-      std::puts(fmt::format("{{\"n\": {}, \"steps\": {}, \"threads\": {}, \"seconds\": {:.6g}, \"particle_steps_per_s\": {:.6g}, "
-                            "\"contact_steps_per_s\": {:.6g}, \"mean_Z\": {:.6g}, \"phi\": {:.6g}, \"rebuilds\": {}, "
-                            "\"phase_seconds\": {{{}}}}}",
-                            sim.particles().size(), o->steps, threads, s, ps, cs, mean_Z, sim.filling_factor(), sim.rebuilds(), phases)
+      std::puts(fmt::format("{{\"n\": {}, \"steps\": {}, \"ranks\": {}, \"threads\": {}, \"seconds\": {:.6g}, "
+                            "\"particle_steps_per_s\": {:.6g}, \"contact_steps_per_s\": {:.6g}, \"mean_Z\": {:.6g}, \"phi\": {:.6g}, "
+                            "\"rebuilds\": {}, \"bytes_sent_per_rank_step\": {:.6g}, \"communication_seconds\": {:.6g}, "
+                            "\"imbalance\": {:.6g}, \"phase_seconds\": {{{}}}}}",
+                            sim.total_particles(), o->steps, comm.size(), threads, s, ps, cs, mean_Z, sim.filling_factor(), sim.rebuilds(),
+                            bytes_per_step, comm_s, imbalance, phases)
                     .c_str());
       return;
     }
-    std::puts(fmt::format("N = {}, {} steps on {} thread(s): {:.3f} s", sim.particles().size(), o->steps, threads, s).c_str());
+    std::puts(fmt::format("N = {}, {} steps on {} rank(s) x {} thread(s): {:.3f} s", sim.total_particles(), o->steps, comm.size(),
+                          threads, s).c_str());
+    if (comm.distributed())
+      std::puts(fmt::format("  most bytes sent by a rank per step {:.4g}; most time in communication {:.3f} s; imbalance {:.3f} "
+                            "(max/mean own particles)", bytes_per_step, comm_s, imbalance).c_str());
     std::puts(fmt::format("  particle-steps/s {:.4g}   contact-steps/s {:.4g}   <Z> {:.4f}   rebuilds {}", ps, cs, mean_Z, sim.rebuilds()).c_str());
     for (int p = 0; p < static_cast<int>(Phase::Count); ++p) {
       const double ph = sim.timers().seconds(static_cast<Phase>(p));
