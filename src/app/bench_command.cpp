@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <algorithm>
 #include <memory>
 
 #include <fmt/format.h>
@@ -80,6 +81,11 @@ void add_bench_command(CLI::App& app) {
     const double bytes_per_step = static_cast<double>(comm.max(static_cast<double>(comm.bytes_sent() - bytes0))) / static_cast<double>(o->steps);
     const double comm_s = comm.max(comm.seconds_in_communication() - comm0);
     const double imbalance = sim.decomposition() ? sim.decomposition()->imbalance() : 1.0;
+    // Ghosts per own particle, the most of any rank (the halo's share of the work and the bytes).
+    const double ghost_ratio =
+        sim.decomposition() ? comm.max(static_cast<double>(sim.particles().size() - sim.decomposition()->n_owned()) /
+                                       static_cast<double>(std::max<std::size_t>(1, sim.decomposition()->n_owned())))
+                            : 0.0;
     const auto n = static_cast<double>(sim.total_particles());
     const double total_contacts = static_cast<double>(sim.total_contacts());
     const double ps = n * static_cast<double>(o->steps) / s;
@@ -94,9 +100,9 @@ void add_bench_command(CLI::App& app) {
       std::puts(fmt::format("{{\"n\": {}, \"steps\": {}, \"ranks\": {}, \"threads\": {}, \"seconds\": {:.6g}, "
                             "\"particle_steps_per_s\": {:.6g}, \"contact_steps_per_s\": {:.6g}, \"mean_Z\": {:.6g}, \"phi\": {:.6g}, "
                             "\"rebuilds\": {}, \"bytes_sent_per_rank_step\": {:.6g}, \"communication_seconds\": {:.6g}, "
-                            "\"imbalance\": {:.6g}, \"phase_seconds\": {{{}}}}}",
+                            "\"imbalance\": {:.6g}, \"ghosts_per_own\": {:.6g}, \"phase_seconds\": {{{}}}}}",
                             sim.total_particles(), o->steps, comm.size(), threads, s, ps, cs, mean_Z, sim.filling_factor(), sim.rebuilds(),
-                            bytes_per_step, comm_s, imbalance, phases)
+                            bytes_per_step, comm_s, imbalance, ghost_ratio, phases)
                     .c_str());
       return;
     }
@@ -104,7 +110,7 @@ void add_bench_command(CLI::App& app) {
                           threads, s).c_str());
     if (comm.distributed())
       std::puts(fmt::format("  most bytes sent by a rank per step {:.4g}; most time in communication {:.3f} s; imbalance {:.3f} "
-                            "(max/mean own particles)", bytes_per_step, comm_s, imbalance).c_str());
+                            "(max/mean own particles); ghosts per own particle {:.3f} (most of a rank)", bytes_per_step, comm_s, imbalance, ghost_ratio).c_str());
     std::puts(fmt::format("  particle-steps/s {:.4g}   contact-steps/s {:.4g}   <Z> {:.4f}   rebuilds {}", ps, cs, mean_Z, sim.rebuilds()).c_str());
     for (int p = 0; p < static_cast<int>(Phase::Count); ++p) {
       const double ph = sim.timers().seconds(static_cast<Phase>(p));
