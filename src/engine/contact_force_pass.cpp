@@ -123,7 +123,7 @@ namespace {
 // a struct they lose the no-alias promise: 8-10 % slower, measured in session 4).
 ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                      double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                     const PackedParticles& packed, std::int64_t live) {
+                                     const PackedParticles& packed, std::int64_t live, std::int32_t owned) {
   const std::size_t nc = c.size();
   out.resize(nc);
   const StepLaws laws(law, static_cast<std::int64_t>(std::min(first_new, nc)));
@@ -140,6 +140,8 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     // the loop aliases another array or the law (a capture or a reference would hide that).
     const ContactLaw settled = laws.settled;
     const std::int64_t split = laws.split, n_live = live;
+    const std::int32_t own = owned;
+    const bool all_own = static_cast<std::size_t>(owned) >= p.size();
     const Domain::ImageRule image = dom.image_rule();
     const std::int32_t* __restrict ca = c.a.data();
     const std::int32_t* __restrict cb = c.b.data();
@@ -211,16 +213,20 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
         lanes::store3(bbx + g, bby + g, bbz + g, st.body_b, moved);
       }
       lanes::store3(npx + g, npy + g, npz + g, st.n_prev, keep);
-      lanes::stdx::where(keep, virial_jkr) += o.d * o.F_jkr;
-      lanes::stdx::where(keep, virial_damp) += o.d * o.F_damp;
-      lanes::stdx::where(keep, force_jkr) += o.F_jkr;
-      const Mask positive = keep && o.x > 0.0;
+      // Under a domain decomposition a contact is booked by the rank that owns its end a.
+      Mask booked = keep;
+      if (!all_own) [[unlikely]]
+        booked = booked && V([&](auto i) { return ca[g + static_cast<std::int64_t>(i)] < own ? 1.0 : 0.0; }) > 0.0;
+      lanes::stdx::where(booked, virial_jkr) += o.d * o.F_jkr;
+      lanes::stdx::where(booked, virial_damp) += o.d * o.F_damp;
+      lanes::stdx::where(booked, force_jkr) += o.F_jkr;
+      const Mask positive = booked && o.x > 0.0;
       lanes::stdx::where(positive, force_positive) += o.F_jkr;
       n_positive += lanes::stdx::popcount(positive);
-      lanes::stdx::where(keep, damp) += o.F_damp * o.F_damp * inv_damp * damping_dt;  // c v_n² Δt
-      lanes::stdx::where(keep, roll) += o.roll;
-      lanes::stdx::where(keep, slide) += o.slide;
-      lanes::stdx::where(keep, twist) += o.twist;
+      lanes::stdx::where(booked, damp) += o.F_damp * o.F_damp * inv_damp * damping_dt;  // c v_n² Δt
+      lanes::stdx::where(booked, roll) += o.roll;
+      lanes::stdx::where(booked, slide) += o.slide;
+      lanes::stdx::where(booked, twist) += o.twist;
       if (lanes::stdx::any_of(rare)) [[unlikely]]
         for (std::int64_t i = 0; i < kLanes; ++i)
           if (rare[i]) flagged[n_flagged++] = g + i;
@@ -232,8 +238,12 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     }
     }
     ForcePassSums rare;
-    for (std::size_t f = 0; f < n_flagged; ++f)
-      evaluate_slot(laws.at(flagged[f]), p, c, dom.image_rule(), Ldot, inv_damp, damping_dt, flagged[f], out, rare);
+    for (std::size_t f = 0; f < n_flagged; ++f) {
+      ForcePassSums one;
+      evaluate_slot(laws.at(flagged[f]), p, c, dom.image_rule(), Ldot, inv_damp, damping_dt, flagged[f], out, one);
+      if (c.a[flagged[f]] < owned) rare += one;
+      else rare.broken += one.broken;  // removed here all the same; booked by the owner of end a
+    }
     ForcePassSums s;
     s.virial_jkr = lanes::stdx::reduce(virial_jkr);
     s.virial_damp = lanes::stdx::reduce(virial_damp);
@@ -253,11 +263,11 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
 
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                PackedParticles& packed) {
+                                PackedParticles& packed, std::int32_t owned) {
   packed.pack(p, dom);
   const auto nc = static_cast<std::int64_t>(c.size());
   if (nc >= kLanes || nc == 0)
-    return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, packed, nc);
+    return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, packed, nc, owned);
   // Fewer contacts than lanes: through the lanes on a copy padded with repeats of slot 0.
   ContactMap padded;
   padded.a = c.a;
@@ -269,7 +279,7 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     for (const auto& f : kContactFields) (padded.*f.member).push_back((c.*f.member)[0]);
   }
   SlotOutputs padded_out;
-  const ForcePassSums s = evaluate_contact_lanes(law, p, padded, dom, Ldot, damping_dt, first_new, padded_out, init, packed, nc);
+  const ForcePassSums s = evaluate_contact_lanes(law, p, padded, dom, Ldot, damping_dt, first_new, padded_out, init, packed, nc, owned);
   out.resize(static_cast<std::size_t>(nc));
   for (std::int64_t k = 0; k < nc; ++k) {
     for (const auto& f : kContactFields) (c.*f.member)[k] = (padded.*f.member)[k];

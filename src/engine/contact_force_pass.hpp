@@ -4,6 +4,7 @@
 // pressure and the energy ledger need; then the gather that adds the per-slot results to the
 // particles in a fixed order (DESIGN example 5: race-free and thread-count independent).
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "contact_kernel.hpp"
@@ -30,9 +31,11 @@ struct ForcePassSums {
 // Contacts go through the vector kernel (kernels/contact_kernel_lanes.hpp) W at a time; the
 // lanes it flags, and the tail of the last block, through the scalar kernel.
 // `packed` is the pass's scratch copy of the particle fields it reads (rewritten here).
+// Under a domain decomposition only the contacts whose end a is one of the rank's own
+// particles (index < `owned`) are added to the sums; each contact is then booked once.
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                PackedParticles& packed);
+                                PackedParticles& packed, std::int32_t owned = std::numeric_limits<std::int32_t>::max());
 
 // The same pass with every contact through the scalar kernel (kernels/contact_kernel.hpp): the
 // reference the vector pass is tested and benchmarked against.

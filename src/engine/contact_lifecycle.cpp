@@ -21,15 +21,15 @@ double create_contact(const Particles& p, ContactMap& c, const Domain& dom, std:
 }
 
 void form_contacts(const std::vector<CandidatePair>& pairs, const Particles& p, ContactMap& c, const Domain& dom,
-                   const JkrNormalLaw& law, Dissipation& lost) {
+                   const JkrNormalLaw& law, Dissipation& lost, std::int32_t owned) {
   for (const auto& pr : pairs) {
     const double d = create_contact(p, c, dom, pr.a, pr.b);
-    lost.snap_in -= law.potential_at(d);  // the potential jumps from 0 to U_N(x) (MODEL §2, §10.7)
+    if (c.a.back() < owned) lost.snap_in -= law.potential_at(d);  // the potential jumps from 0 to U_N(x) (MODEL §2, §10.7)
   }
 }
 
 void remove_broken_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, SlotOutputs& out, const Domain& dom,
-                            VerletCandidates& candidates, Dissipation& lost) {
+                            VerletCandidates& candidates, Dissipation& lost, std::int32_t owned) {
   const auto& sp = law.springs;
   for (std::int64_t k = static_cast<std::int64_t>(c.size()) - 1; k >= 0; --k) {
     if (!out.broken[k]) continue;
@@ -37,7 +37,8 @@ void remove_broken_contacts(const ContactLaw& law, const Particles& p, ContactMa
     // MODEL §2: U_N(x_break) and the spring energies are dissipated with the contact.
     const SlotGeometry g = slot_geometry(p, c, dom, static_cast<std::size_t>(k));
     const Vec3 n_c = normalized(g.r);
-    lost.breaking += law.normal.potential_at_break() +
+    if (a < owned)
+      lost.breaking += law.normal.potential_at_break() +
                      tangential::rolling_energy(sp, tangential::rolling_displacement(sp, g.n_a, g.n_b)) +
                      tangential::sliding_energy(sp, tangential::sliding_displacement(sp, g.n_a, g.n_b, n_c)) +
                      tangential::twisting_energy(sp, c.phi[k]);

@@ -3,6 +3,7 @@
 // and the energy ledger of both (MODEL §2, §10.7): a new contact jumps from U = 0 to U_N(x)
 // (the snap-in term), a broken one takes U_N(x_break) and its spring energies with it.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "contact_kernel.hpp"
@@ -20,13 +21,16 @@ namespace dustdem {
 double create_contact(const Particles& p, ContactMap& c, const Domain& dom, std::int32_t ia, std::int32_t ib);
 
 // Creates a contact for every pair (in order) and books each one's snap-in energy.
+// Energies are booked only for contacts whose end a (the smaller id) has an index < `owned`
+// (under a domain decomposition: the rank that owns end a books the contact).
 void form_contacts(const std::vector<CandidatePair>& pairs, const Particles& p, ContactMap& c, const Domain& dom,
-                   const JkrNormalLaw& law, Dissipation& lost);
+                   const JkrNormalLaw& law, Dissipation& lost, std::int32_t owned = std::numeric_limits<std::int32_t>::max());
 
 // Removes the slots marked broken (from the last slot down), books U_N(x_break) and the
 // springs' energies as dissipated, and returns their pairs to the candidate list.
 void remove_broken_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, SlotOutputs& out, const Domain& dom,
-                            VerletCandidates& candidates, Dissipation& lost);
+                            VerletCandidates& candidates, Dissipation& lost,
+                            std::int32_t owned = std::numeric_limits<std::int32_t>::max());
 
 // Lab-frame geometry of a contact slot: the pair vector and both contact pointers.
 struct SlotGeometry {

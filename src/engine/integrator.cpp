@@ -78,9 +78,9 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
   return std::sqrt(v2max) * dt;
 }
 
-KickSums Integrator::second_kick(Particles& p, const Domain& dom) const {
+KickSums Integrator::second_kick(Particles& p, const Domain& dom, std::size_t n) const {
   const double hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
-  return dom.sum_blocks(static_cast<std::int64_t>(p.size()), KickSums{}, [&p, hm, hi](std::int64_t begin, std::int64_t end) {
+  return dom.sum_blocks(static_cast<std::int64_t>(n), KickSums{}, [&p, hm, hi](std::int64_t begin, std::int64_t end) {
     // The restrict locals are declared inside the block: captured from outside, they would be
     // reached through the closure and lose their no-alias promise (the loop stops vectorizing).
     DUSTDEM_PARTICLE_ARRAYS(p);

@@ -29,7 +29,8 @@ class Integrator {
   // (`step` names the step in the message). Returns max |v| Δt.
   double kick_drift_wrap(Particles& p, const Domain& dom, double L_new, double Ldot_new, double w_bound, std::int64_t step) const;
   // Step 7: v, ω += Δt/2 (F/m, T/I), with the sums the kinetic diagnostics need.
-  KickSums second_kick(Particles& p, const Domain& dom) const;
+  // Particles [0, n) only (under a domain decomposition: the own ones; ghosts are sent).
+  KickSums second_kick(Particles& p, const Domain& dom, std::size_t n) const;
   // Bound on |ω^{n+1/2}| from max |ω^n|² and max |T|².
   double omega_bound(double omega2_max, double torque2_max) const;
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "engine/contact_lifecycle.hpp"
@@ -32,14 +33,50 @@ void Simulation::decompose(const Communicator& comm) {
   candidates_.rebuild(p_, c_, dom_, false);
 }
 
-void Simulation::reduce_maxima_over_owned() {
-  double w2 = 0, t2 = 0;
-  for (std::size_t k = 0; k < dd_->n_owned(); ++k) {
-    w2 = std::max(w2, p_.wx[k] * p_.wx[k] + p_.wy[k] * p_.wy[k] + p_.wz[k] * p_.wz[k]);
-    t2 = std::max(t2, p_.tx[k] * p_.tx[k] + p_.ty[k] * p_.ty[k] + p_.tz[k] * p_.tz[k]);
+std::int32_t Simulation::owned() const {
+  return dd_ ? static_cast<std::int32_t>(dd_->n_owned()) : std::numeric_limits<std::int32_t>::max();
+}
+
+void Simulation::gather_whole(Particles& p, ContactMap& c, SlotOutputs& out) const { dd_->gather_whole(p_, c_, out_, p, c, out); }
+
+StepSums Simulation::sums() const {
+  if (!dd_) return sums_;
+  const auto all = dd_->comm().all_gather(std::vector<double>{sums_.virial_jkr, sums_.virial_damp, sums_.force_jkr,
+                                                              sums_.force_positive, static_cast<double>(sums_.n_positive)});
+  StepSums s;  // rank by rank, in rank order
+  for (std::size_t r = 0; r < all.size(); r += 5) {
+    s.virial_jkr += all[r]; s.virial_damp += all[r + 1]; s.force_jkr += all[r + 2]; s.force_positive += all[r + 3];
+    s.n_positive += static_cast<std::int64_t>(all[r + 4]);
   }
-  omega2_max_ = dd_->comm().max(w2);
-  torque2_max_ = dd_->comm().max(t2);
+  return s;
+}
+
+Dissipation Simulation::dissipation() const {
+  if (!dd_) return lost_;
+  const auto all = dd_->comm().all_gather(std::vector<double>{lost_.damp, lost_.roll, lost_.slide, lost_.twist, lost_.breaking, lost_.snap_in});
+  Dissipation d;
+  for (std::size_t r = 0; r < all.size(); r += 6) {
+    d.damp += all[r]; d.roll += all[r + 1]; d.slide += all[r + 2]; d.twist += all[r + 3]; d.breaking += all[r + 4]; d.snap_in += all[r + 5];
+  }
+  return d;
+}
+
+Energies Simulation::energies() const {
+  if (!dd_) return stored_energies(law_, mat_.m, mat_.I, p_, c_, dom_);
+  Particles p;
+  ContactMap c;
+  SlotOutputs out;
+  gather_whole(p, c, out);
+  return stored_energies(law_, mat_.m, mat_.I, p, c, dom_);
+}
+
+std::vector<ContactRecord> Simulation::contact_records() const {
+  if (!dd_) return dustdem::contact_records(law_, p_, c_, out_, dom_);
+  Particles p;
+  ContactMap c;
+  SlotOutputs out;
+  gather_whole(p, c, out);
+  return dustdem::contact_records(law_, p, c, out, dom_);
 }
 
 // MODEL §5, one phase per line, each timed.
@@ -98,7 +135,7 @@ void Simulation::form_new_contacts() {
     std::erase_if(touching, [n_owned](const CandidatePair& pr) { return pr.a >= n_owned && pr.b >= n_owned; });
   }
   if (touching.empty()) return;
-  form_contacts(touching, p_, c_, dom_, law_.normal, lost_);
+  form_contacts(touching, p_, c_, dom_, law_.normal, lost_, owned());
 }
 
 void Simulation::evaluate_forces(bool advance_state) {
@@ -114,7 +151,7 @@ void Simulation::evaluate_forces(bool advance_state) {
   const double Ldot = dom_.box().rate(t_);
   const ForcePassSums s = cfg_.scalar_contact_pass
                               ? evaluate_contacts_scalar(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init)
-                              : evaluate_contacts(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init, packed_);
+                              : evaluate_contacts(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init, packed_, owned());
   sums_ = {s.virial_jkr, s.virial_damp, s.force_jkr, s.n_positive, s.force_positive};
   lost_.roll = s.roll;
   lost_.slide = s.slide;
@@ -125,7 +162,7 @@ void Simulation::evaluate_forces(bool advance_state) {
 
 void Simulation::remove_broken() {
   if (broken_ == 0) return;
-  remove_broken_contacts(law_, p_, c_, out_, dom_, candidates_, lost_);
+  remove_broken_contacts(law_, p_, c_, out_, dom_, candidates_, lost_, owned());
   broken_ = 0;
 }
 
@@ -137,13 +174,28 @@ void Simulation::gather_forces() {
 }
 
 void Simulation::second_kick() {
-  const KickSums s = integrator_.second_kick(p_, dom_);
+  KickSums s = integrator_.second_kick(p_, dom_, dd_ ? dd_->n_owned() : p_.size());
+  if (dd_) {
+    // The whole system's sums (rank by rank, in rank order) and maxima — the maxima pick the
+    // small-angle path of the next drift, which must be the single process's.
+    double t2 = 0;
+    for (std::size_t k = 0; k < dd_->n_owned(); ++k) t2 = std::max(t2, p_.tx[k] * p_.tx[k] + p_.ty[k] * p_.ty[k] + p_.tz[k] * p_.tz[k]);
+    const auto all = dd_->comm().all_gather(std::vector<double>{s.vv.x, s.vv.y, s.vv.z, s.xv.x, s.xv.y, s.xv.z, s.xx.x, s.xx.y, s.xx.z,
+                                                                s.v.x, s.v.y, s.v.z, s.x.x, s.x.y, s.x.z, s.w2max, t2});
+    KickSums g;
+    torque2_max_ = 0;
+    for (std::size_t r = 0; r < all.size(); r += 17) {
+      g += KickSums{{all[r], all[r + 1], all[r + 2]}, {all[r + 3], all[r + 4], all[r + 5]}, {all[r + 6], all[r + 7], all[r + 8]},
+                    {all[r + 9], all[r + 10], all[r + 11]}, {all[r + 12], all[r + 13], all[r + 14]}, all[r + 15]};
+      torque2_max_ = std::max(torque2_max_, all[r + 16]);
+    }
+    s = g;
+  }
+  const auto n = static_cast<std::size_t>(total_particles());
   kinetic_ = 0.5 * mat_.m * (s.vv.x + s.vv.y + s.vv.z);  // Σ ½ m v² at n+1
-  kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(s, p_.size());
+  kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(s, n);
   flow_virial_ = dom_.box().rate(t_) / dom_.length() * mat_.m * (s.xv.x + s.xv.y + s.xv.z);
   omega2_max_ = s.w2max;
-  // The small-angle choice of the next drift must be the single process's: over own particles, all ranks.
-  if (dd_) reduce_maxima_over_owned();
 }
 
 }  // namespace dustdem

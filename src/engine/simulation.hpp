@@ -73,8 +73,10 @@ class Simulation {
   // x = δ/δ0 per contact slot, from the last force evaluation.
   const std::vector<double>& contact_x() const { return out_.x; }
 
-  const StepSums& sums() const { return sums_; }
-  const Dissipation& dissipation() const { return lost_; }
+  // Under a domain decomposition these (and energies, contact_records, export_state) are
+  // collective: every rank must call them at the same point; they return the whole system's.
+  StepSums sums() const;
+  Dissipation dissipation() const;
   double kinetic_energy() const { return kinetic_; }  // translational, box frame, at integer steps
   // Translational kinetic energy relative to the mean (linear) flow in the shrinking box
   // (MODEL §7, see peculiar_v2): the part that is pressure. At integer steps.
@@ -82,8 +84,8 @@ class Simulation {
   // (L̇/L) Σ m x·v [J] at integer steps: the boundary term of the energy ledger in the shrinking
   // box, −∫P_box dV = Δ(K + U) + ΣW − Δ[(L̇/L) Σ m x·v] (see BlockAverager::close).
   double flow_virial() const { return flow_virial_; }
-  Energies energies() const { return stored_energies(law_, mat_.m, mat_.I, p_, c_, dom_); }
-  std::vector<ContactRecord> contact_records() const { return dustdem::contact_records(law_, p_, c_, out_, dom_); }
+  Energies energies() const;
+  std::vector<ContactRecord> contact_records() const;
   Vec3 linear_momentum() const { return dustdem::linear_momentum(mat_.m, p_); }
   Vec3 angular_momentum() const { return dustdem::angular_momentum(mat_.m, mat_.I, p_); }
 
@@ -141,7 +143,9 @@ class Simulation {
   PhaseTimers timers_;
   std::shared_ptr<DomainDecomposition> dd_;  // null: one process holds everything
   std::int64_t total_particles_ = 0;
-  void reduce_maxima_over_owned();  // under MPI: max |ω|², |T|² over the own particles, all ranks
+  std::int32_t owned() const;  // particles [0, owned) are this rank's (all without a decomposition)
+  // Under MPI: the whole state on every rank (particles by id, contacts by key).
+  void gather_whole(Particles& p, ContactMap& c, SlotOutputs& out) const;
 };
 
 }  // namespace dustdem

@@ -99,12 +99,20 @@ EngineState Simulation::export_state() const {
   st.L0 = dom_.box().L0; st.t = t_; st.L = dom_.length(); st.L_build = candidates_.L_build();
   st.drift_bound = candidates_.drift_bound(); st.kinetic = kinetic_; st.kinetic_peculiar = kinetic_peculiar_;
   st.step = step_; st.rebuilds = candidates_.rebuilds();
+  st.sums = sums();
+  st.lost = dissipation();
+  if (dd_) {
+    // The whole state by id, as one process would hold it after a re-sort. The candidate list
+    // is rank-local: the state asks for a rebuild instead (drift bound = skin), which changes
+    // no result (the rebuild schedule does not enter the trajectory).
+    gather_whole(st.particles, st.contacts, st.slot_outputs);
+    st.drift_bound = candidates_.cutoff() - 2 * mat_.r1;
+    return st;
+  }
   st.particles = p_;
   st.contacts = c_;
   st.slot_outputs = out_;
   st.candidates = candidates_.pairs();
-  st.sums = sums_;
-  st.lost = lost_;
   return st;
 }
 

@@ -252,6 +252,38 @@ std::vector<std::pair<std::uint64_t, std::vector<double>>> DomainDecomposition::
   return out;
 }
 
+void DomainDecomposition::gather_whole(const Particles& p, const ContactMap& c, const SlotOutputs& out, Particles& whole,
+                                       ContactMap& whole_c, SlotOutputs& whole_out) const {
+  whole = gather_owned(p);
+  std::unordered_map<std::int64_t, std::int32_t> index;
+  for (std::size_t k = 0; k < whole.size(); ++k) index.emplace(whole.id[k], static_cast<std::int32_t>(k));
+  std::vector<std::int64_t> keys;
+  std::vector<double> fields;
+  constexpr std::size_t mc = std::size(kContactFields), mo = std::size(kSlotOutputFields);
+  for (std::size_t s = 0; s < c.size(); ++s) {
+    if (static_cast<std::size_t>(c.a[s]) >= n_owned_) continue;
+    keys.push_back(static_cast<std::int64_t>(c.key[s]));
+    for (const auto& f : kContactFields) fields.push_back((c.*f.member)[s]);
+    for (const auto& f : kSlotOutputFields) fields.push_back((out.*f.member)[s]);
+  }
+  const auto all_keys = comm_.all_gather(keys);
+  const auto all_fields = comm_.all_gather(fields);
+  std::vector<std::size_t> order(all_keys.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return all_keys[u] < all_keys[v]; });
+  whole_c.clear();
+  whole_out.resize(order.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const std::size_t j = order[k];
+    const auto key = static_cast<std::uint64_t>(all_keys[j]);
+    const double* f = all_fields.data() + j * (mc + mo);
+    whole_c.insert(key, index.at(static_cast<std::int64_t>(key >> 32)), index.at(static_cast<std::int64_t>(key & 0xffffffffu)),
+                   {f[0], f[1], f[2]}, {f[3], f[4], f[5]}, f[6], {f[7], f[8], f[9]});
+    std::size_t q = mc;
+    for (const auto& field : kSlotOutputFields) (whole_out.*field.member)[k] = f[q++];
+  }
+}
+
 Particles DomainDecomposition::gather_owned(const Particles& p) const {
   std::vector<std::int64_t> ids(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n_owned_));
   const auto all_ids = comm_.all_gather(ids);

@@ -19,6 +19,7 @@
 #include "parallel/decomposition.hpp"
 #include "state/contact_map.hpp"
 #include "state/particles.hpp"
+#include "state/slot_outputs.hpp"
 
 namespace dustdem {
 
@@ -47,6 +48,10 @@ class DomainDecomposition {
 
   // The whole state by particle id, gathered on every rank (for tests and one-rank outputs).
   Particles gather_owned(const Particles& p) const;
+  // The whole state on every rank, by particle id: particles (all fields), and the contacts
+  // (each from the rank that owns its end a) with their slot outputs, indexed into `whole`.
+  void gather_whole(const Particles& p, const ContactMap& c, const SlotOutputs& out, Particles& whole, ContactMap& whole_c,
+                    SlotOutputs& whole_out) const;
   // Every contact's key and spring state (kContactFields), by key, gathered on every rank;
   // each contact comes from the rank that owns its end a.
   std::vector<std::pair<std::uint64_t, std::vector<double>>> gather_contacts(const Particles& p, const ContactMap& c) const;
