@@ -39,10 +39,11 @@ int main(int argc, char** argv) {
   const dustdem::Communicator& world = dustdem::Communicator::world();
   app.parse_complete_callback([&] {
     spdlog::set_level(spdlog::level::from_str(log_level));
+    // Under mpirun rank 0 speaks for the run; the others report only warnings and errors.
+    if (world.rank() != 0 && spdlog::get_level() < spdlog::level::warn) spdlog::set_level(spdlog::level::warn);
     const std::string sub = subcommand_name(app);
-    if (world.distributed() && sub != "bench")
-      throw std::runtime_error("dustdem " + sub + " runs as one process so far; under mpirun with " + std::to_string(world.size()) +
-                               " ranks only 'dustdem bench' decomposes the box");
+    if (world.distributed() && sub != "bench" && sub != "compress" && sub != "resume")
+      throw std::runtime_error("dustdem " + sub + " runs as one process; under mpirun only bench, compress and resume use the ranks");
   });
 
   dustdem::app::add_material_command(app);

@@ -29,6 +29,9 @@ void Simulation::decompose(const Communicator& comm) {
   if (mat_.delta_c >= candidates_.cutoff() - 2 * mat_.r1)
     throw std::invalid_argument("domain decomposition: the Verlet skin must exceed the longest contact's stretch delta_c");
   dd_ = std::make_shared<DomainDecomposition>(comm, candidates_.cutoff());
+  // The ledger's running sums are the whole system's on every rank: rank 0 keeps them, the
+  // others count from zero (dissipation() adds the ranks' shares).
+  if (comm.rank() != 0) lost_ = Dissipation{};
   dd_->scatter_whole(p_, c_, dom_.length());
   candidates_.rebuild(p_, c_, dom_, false);
 }

@@ -119,8 +119,36 @@ std::vector<T> gather_all(const std::vector<T>& mine, MPI_Datatype type, int siz
   sent += static_cast<std::int64_t>(mine.size() * sizeof(T)) * (size - 1);
   return all;
 }
+template <class T>
+std::vector<T> gather_root(const std::vector<T>& mine, MPI_Datatype type, int rank, int size, std::int64_t& sent) {
+  const int n = static_cast<int>(mine.size());
+  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size), 0);
+  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
+  std::vector<T> all;
+  if (rank == 0) {
+    for (int r = 1; r < size; ++r) offsets[static_cast<std::size_t>(r)] = offsets[static_cast<std::size_t>(r - 1)] + counts[static_cast<std::size_t>(r - 1)];
+    all.resize(static_cast<std::size_t>(offsets.back() + counts.back()));
+  }
+  MPI_Gatherv(mine.data(), n, type, all.data(), counts.data(), offsets.data(), type, 0, MPI_COMM_WORLD);
+  if (rank != 0) sent += static_cast<std::int64_t>(mine.size() * sizeof(T));
+  return all;
+}
 #endif
 }  // namespace
+
+std::vector<double> Communicator::gather_to_0(const std::vector<double>& mine) const {
+  DUSTDEM_MPI_OR(mine)
+#if defined(DUSTDEM_HAVE_MPI)
+  return gather_root(mine, MPI_DOUBLE, rank_, size_, bytes_sent_);
+#endif
+}
+
+std::vector<std::int64_t> Communicator::gather_to_0(const std::vector<std::int64_t>& mine) const {
+  DUSTDEM_MPI_OR(mine)
+#if defined(DUSTDEM_HAVE_MPI)
+  return gather_root(mine, MPI_INT64_T, rank_, size_, bytes_sent_);
+#endif
+}
 
 std::vector<double> Communicator::all_gather(const std::vector<double>& mine) const {
   DUSTDEM_MPI_OR(mine)
@@ -174,6 +202,18 @@ void Communicator::exchange(const std::vector<int>& partners, const std::vector<
     bytes_sent_ += static_cast<std::int64_t>(send[k].size() * sizeof(double));
   }
   MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+#endif
+}
+
+std::string Communicator::broadcast_from_0(const std::string& text) const {
+  DUSTDEM_MPI_OR(text)
+#if defined(DUSTDEM_HAVE_MPI)
+  long long n = rank_ == 0 ? static_cast<long long>(text.size()) : 0;
+  MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
+  std::string out = rank_ == 0 ? text : std::string(static_cast<std::size_t>(n), '\0');
+  MPI_Bcast(out.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+  if (rank_ == 0) bytes_sent_ += n * (size_ - 1);
+  return out;
 #endif
 }
 

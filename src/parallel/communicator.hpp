@@ -31,6 +31,9 @@ class Communicator {
   // Every rank's values, concatenated in rank order.
   std::vector<double> all_gather(const std::vector<double>& mine) const;
   std::vector<std::int64_t> all_gather(const std::vector<std::int64_t>& mine) const;
+  // Every rank's values, concatenated in rank order, on rank 0 only (empty elsewhere).
+  std::vector<double> gather_to_0(const std::vector<double>& mine) const;
+  std::vector<std::int64_t> gather_to_0(const std::vector<std::int64_t>& mine) const;
   // send[r]: bytes for rank r; returns recv[r]: bytes from rank r.
   std::vector<std::vector<char>> all_to_all(const std::vector<std::vector<char>>& send) const;
   // Bytes between ranks that exchange only with a known set of partners (the ghost update):
@@ -38,6 +41,8 @@ class Communicator {
   void exchange(const std::vector<int>& partners, const std::vector<std::vector<double>>& send,
                 std::vector<std::vector<double>>& recv) const;
   void barrier() const;
+  // Rank 0's text on every rank (the others pass anything).
+  std::string broadcast_from_0(const std::string& text) const;
 
   // Bytes this rank has sent (for the scaling benchmarks).
   std::int64_t bytes_sent() const { return bytes_sent_; }

@@ -254,7 +254,7 @@ std::vector<std::pair<std::uint64_t, std::vector<double>>> DomainDecomposition::
 
 void DomainDecomposition::gather_whole(const Particles& p, const ContactMap& c, const SlotOutputs& out, Particles& whole,
                                        ContactMap& whole_c, SlotOutputs& whole_out) const {
-  whole = gather_owned(p);
+  whole = gather_owned(p, false);
   std::unordered_map<std::int64_t, std::int32_t> index;
   for (std::size_t k = 0; k < whole.size(); ++k) index.emplace(whole.id[k], static_cast<std::int32_t>(k));
   std::vector<std::int64_t> keys;
@@ -266,8 +266,8 @@ void DomainDecomposition::gather_whole(const Particles& p, const ContactMap& c, 
     for (const auto& f : kContactFields) fields.push_back((c.*f.member)[s]);
     for (const auto& f : kSlotOutputFields) fields.push_back((out.*f.member)[s]);
   }
-  const auto all_keys = comm_.all_gather(keys);
-  const auto all_fields = comm_.all_gather(fields);
+  const auto all_keys = comm_.gather_to_0(keys);
+  const auto all_fields = comm_.gather_to_0(fields);
   std::vector<std::size_t> order(all_keys.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t u, std::size_t v) { return all_keys[u] < all_keys[v]; });
@@ -284,9 +284,9 @@ void DomainDecomposition::gather_whole(const Particles& p, const ContactMap& c, 
   }
 }
 
-Particles DomainDecomposition::gather_owned(const Particles& p) const {
+Particles DomainDecomposition::gather_owned(const Particles& p, bool everywhere) const {
   std::vector<std::int64_t> ids(p.id.begin(), p.id.begin() + static_cast<std::ptrdiff_t>(n_owned_));
-  const auto all_ids = comm_.all_gather(ids);
+  const auto all_ids = everywhere ? comm_.all_gather(ids) : comm_.gather_to_0(ids);
   Particles whole;
   whole.resize(all_ids.size());
   std::vector<std::size_t> order(all_ids.size());
@@ -295,7 +295,7 @@ Particles DomainDecomposition::gather_owned(const Particles& p) const {
   for (std::size_t k = 0; k < order.size(); ++k) whole.id[k] = all_ids[order[k]];
   for (const auto& f : kParticleFields) {
     std::vector<double> mine((p.*f.member).begin(), (p.*f.member).begin() + static_cast<std::ptrdiff_t>(n_owned_));
-    const auto all = comm_.all_gather(mine);
+    const auto all = everywhere ? comm_.all_gather(mine) : comm_.gather_to_0(mine);
     for (std::size_t k = 0; k < order.size(); ++k) (whole.*f.member)[k] = all[order[k]];
   }
   return whole;

@@ -46,10 +46,11 @@ class DomainDecomposition {
   // Own particles that moved to another rank, summed over ranks and redistributions.
   std::int64_t migrations() const { return migrations_; }
 
-  // The whole state by particle id, gathered on every rank (for tests and one-rank outputs).
-  Particles gather_owned(const Particles& p) const;
-  // The whole state on every rank, by particle id: particles (all fields), and the contacts
-  // (each from the rank that owns its end a) with their slot outputs, indexed into `whole`.
+  // The whole state by particle id, gathered on every rank, or on rank 0 only (empty elsewhere).
+  Particles gather_owned(const Particles& p, bool everywhere = true) const;
+  // The whole state on rank 0 (empty elsewhere: at 2^24 it is ~7 GB), by particle id: particles
+  // (all fields), and the contacts (each from the rank that owns its end a) with their slot
+  // outputs, indexed into `whole`.
   void gather_whole(const Particles& p, const ContactMap& c, const SlotOutputs& out, Particles& whole, ContactMap& whole_c,
                     SlotOutputs& whole_out) const;
   // Every contact's key and spring state (kContactFields), by key, gathered on every rank;

@@ -8,7 +8,7 @@ namespace dustdem {
 void BlockAverager::sample(const Simulation& sim) {
   const double L = sim.box_length(), V = L * L * L;
   const auto& s = sim.sums();
-  const double nc = static_cast<double>(sim.contacts().size()), n = static_cast<double>(sim.particles().size());
+  const double nc = static_cast<double>(sim.total_contacts()), n = static_cast<double>(sim.total_particles());
   // MODEL §7: P = (2/3V) Σ ½ m w² + (1/3V) Σ d (F_N + F_D), parts kept apart; w is the
   // velocity relative to the mean flow of the shrinking box (the box-frame v of MODEL §7
   // would count the imposed flow as pressure: see Simulation::peculiar_v2). The box-frame
@@ -34,7 +34,7 @@ TimeSeriesRow BlockAverager::close(const Simulation& sim) {
   const double t_mid = 0.5 * (acc_.t_first + acc_.t_last);
   const double L_mid = sim.box().length(t_mid);
   r.t_tc = t_mid / m.tc;
-  r.phi = 4.0 * std::numbers::pi * m.r1 * m.r1 * m.r1 * static_cast<double>(sim.particles().size()) / (3.0 * L_mid * L_mid * L_mid);
+  r.phi = 4.0 * std::numbers::pi * m.r1 * m.r1 * m.r1 * static_cast<double>(sim.total_particles()) / (3.0 * L_mid * L_mid * L_mid);
   r.L_r1 = L_mid / m.r1;
   r.P_jkr = acc_.P_jkr / k;
   r.P_damp = acc_.P_damp / k;

@@ -25,6 +25,7 @@
 #include "io/xdmf_file.hpp"
 #include "run/block_averager.hpp"
 #include "run/snapshot_content.hpp"
+#include "parallel/communicator.hpp"
 #include "util/shell_quote.hpp"
 
 namespace dustdem {
@@ -34,17 +35,21 @@ namespace {
 std::atomic<int> g_stop_signal{0};
 extern "C" void on_stop_signal(int sig) { g_stop_signal.store(sig); }
 
-// Installs the SIGINT/SIGTERM handlers for the lifetime of a run.
+// Installs the SIGINT/SIGTERM/SIGUSR1 handlers for the lifetime of a run. SIGUSR1 is the one
+// Open MPI's mpirun forwards to the ranks and then exits with their status (0); on SIGTERM it
+// signals the ranks too but reports the job as terminated (exit 1) whatever they do.
 class StopSignals {
  public:
   StopSignals() {
     g_stop_signal = 0;
     old_int_ = std::signal(SIGINT, on_stop_signal);
     old_term_ = std::signal(SIGTERM, on_stop_signal);
+    old_usr1_ = std::signal(SIGUSR1, on_stop_signal);
   }
   ~StopSignals() {
     std::signal(SIGINT, old_int_);
     std::signal(SIGTERM, old_term_);
+    std::signal(SIGUSR1, old_usr1_);
   }
   StopSignals(const StopSignals&) = delete;
   StopSignals& operator=(const StopSignals&) = delete;
@@ -52,11 +57,16 @@ class StopSignals {
  private:
   void (*old_int_)(int) = SIG_DFL;
   void (*old_term_)(int) = SIG_DFL;
+  void (*old_usr1_)(int) = SIG_DFL;
 };
 
+// Under mpirun every rank runs this loop in step (the engine's observers are collective);
+// only rank 0 writes files and logs. The decisions that rest on a clock or a signal — stop,
+// checkpoint, progress line — are taken together (Agreement), so no rank steps alone.
 class Run {
  public:
-  Run(RunConfig cfg, Simulation sim, TimeSeriesCsv csv, TimeSeriesCsv kinetic_csv, std::int64_t next_snapshot, const BlockSums* partial)
+  Run(RunConfig cfg, Simulation sim, std::optional<TimeSeriesCsv> csv, std::optional<TimeSeriesCsv> kinetic_csv,
+      std::int64_t next_snapshot, const BlockSums* partial)
       : cfg_(std::move(cfg)), sim_(std::move(sim)), csv_(std::move(csv)), kinetic_csv_(std::move(kinetic_csv)), averager_(cfg_.block_steps(), cfg_.sample_every),
         next_snapshot_(next_snapshot) {
     if (partial) averager_.restore(*partial);
@@ -72,12 +82,16 @@ class Run {
     sim_.timers().reset();
     while (sim_.filling_factor() < cfg_.phi_stop) {
       if (cfg_.max_steps > 0 && sim_.step_count() >= cfg_.max_steps) { out.step_limit = true; break; }
-      if (g_stop_signal.load() != 0) { out.interrupted = true; break; }
+      const auto now = std::chrono::steady_clock::now();
+      const bool ckpt_due = std::chrono::duration<double>(now - last_ckpt).count() >= 60.0 * cfg_.checkpoint_minutes;
+      const bool progress_due = std::chrono::duration<double>(now - last_progress).count() >= cfg_.progress_seconds;
+      const int agreed = agree((g_stop_signal.load() != 0 ? kStop : 0) | (ckpt_due ? kCheckpoint : 0) | (progress_due ? kProgress : 0));
+      if (agreed & kStop) { out.interrupted = true; break; }
       sim_.step();
       auto timer = sim_.timers().time(Phase::Observers);
       if (auto row = averager_.observe(sim_)) {
-        csv_.append(column_values(kTimeSeriesColumns, *row));
-        kinetic_csv_.append(column_values(kKineticPressureColumns, *row));
+        if (csv_) csv_->append(column_values(kTimeSeriesColumns, *row));
+        if (kinetic_csv_) kinetic_csv_->append(column_values(kKineticPressureColumns, *row));
       }
       bool milestone = false;
       while (next_snapshot_ < static_cast<std::int64_t>(cfg_.snapshot_phi.size()) &&
@@ -86,12 +100,11 @@ class Run {
         ++next_snapshot_;
         milestone = true;
       }
-      const auto now = std::chrono::steady_clock::now();
-      if (milestone || std::chrono::duration<double>(now - last_ckpt).count() >= 60.0 * cfg_.checkpoint_minutes) {
+      if (milestone || (agreed & kCheckpoint)) {
         checkpoint();
         last_ckpt = std::chrono::steady_clock::now();
       }
-      if (std::chrono::duration<double>(now - last_progress).count() >= cfg_.progress_seconds) {
+      if (agreed & kProgress) {
         progress(t0, first_step, phi0);
         last_progress = now;
       }
@@ -113,20 +126,36 @@ class Run {
   }
 
  private:
+  static constexpr int kStop = 1, kCheckpoint = 2, kProgress = 4;
+  // A signal on any rank stops all; rank 0's clock times checkpoints and progress lines.
+  int agree(int mine) const {
+    const Communicator& comm = Communicator::world();
+    if (!comm.distributed()) return mine;
+    if (comm.rank() != 0) mine &= kStop;
+    const auto all = comm.all_gather(std::vector<std::int64_t>{mine});
+    int flags = 0;
+    for (const auto f : all) flags |= static_cast<int>(f);
+    return flags;
+  }
+  static bool writer() { return Communicator::world().rank() == 0; }
+
   void write_snapshot_now(double phi_mark) {
     const std::string path = RunDirectory(cfg_.run_dir).snapshot_path(phi_mark);
-    write_snapshot(path, snapshot_of(sim_, cfg_.program_version));
+    const SnapshotData snap = snapshot_of(sim_, cfg_.program_version);  // collective under mpirun
+    if (!writer()) return;
+    write_snapshot(path, snap);
     update_run_xdmf(cfg_.run_dir);
     spdlog::info("snapshot {} (phi = {:.5f}, step {})", path, sim_.filling_factor(), sim_.step_count());
   }
 
   void checkpoint() {
     CheckpointData d;
-    d.engine = sim_.export_state();
+    d.engine = sim_.export_state();  // collective under mpirun: the whole state, by id
+    if (!writer()) return;
     d.block = averager_.partial();
     d.next_snapshot = next_snapshot_;
-    d.timeseries_bytes = csv_.sync();
-    d.kinetic_bytes = kinetic_csv_.sync();
+    d.timeseries_bytes = csv_->sync();
+    d.kinetic_bytes = kinetic_csv_->sync();
     d.config_json = cfg_.to_json();
     d.program_version = cfg_.program_version;
     const RunDirectory dir(cfg_.run_dir);
@@ -140,11 +169,16 @@ class Run {
     const double rate = steps / wall, phi = sim_.filling_factor();
     // φ grows as exp(6 C_v t/t_c): steps left = ln(φ_stop/φ) t_c/(6 C_v Δt).
     const double left = std::log(cfg_.phi_stop / phi) / (6 * cfg_.cv * cfg_.dt_tc);
-    const double P = (sim_.sums().virial_jkr + sim_.sums().virial_damp + 2 * sim_.peculiar_kinetic_energy()) /
-                     (3 * std::pow(sim_.box_length(), 3));
-    spdlog::info("step {} phi {:.5f} P {:.4g} Pa Z {:.4f} | {:.4g} steps/s {:.4g} particle-steps/s | ETA {:.1f} h", sim_.step_count(),
-                 phi, P, 2.0 * static_cast<double>(sim_.contacts().size()) / static_cast<double>(sim_.particles().size()), rate,
-                 rate * static_cast<double>(sim_.particles().size()), left / rate / 3600);
+    const StepSums sums = sim_.sums();  // collective under mpirun
+    const double P = (sums.virial_jkr + sums.virial_damp + 2 * sim_.peculiar_kinetic_energy()) / (3 * std::pow(sim_.box_length(), 3));
+    const auto n = static_cast<double>(sim_.total_particles());
+    const double Z = 2.0 * static_cast<double>(sim_.total_contacts()) / n;
+    if (!writer()) return;
+    const auto* dd = sim_.decomposition();
+    spdlog::info("step {} phi {:.5f} P {:.4g} Pa Z {:.4f} | {:.4g} steps/s {:.4g} particle-steps/s | ETA {:.1f} h{}", sim_.step_count(),
+                 phi, P, Z, rate, rate * n, left / rate / 3600,
+                 dd ? fmt::format(" | {} ranks, imbalance {:.3f}, migrations {}", dd->comm().size(), dd->imbalance(), dd->migrations())
+                    : std::string());
     if (isatty(fileno(stderr))) {
       const double frac = std::clamp(std::log(phi / phi0) / std::log(cfg_.phi_stop / phi0), 0.0, 1.0);
       const int filled = static_cast<int>(40 * frac);
@@ -156,15 +190,16 @@ class Run {
   void summary(std::chrono::steady_clock::time_point t0, std::int64_t first_step) {
     const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double steps = static_cast<double>(sim_.step_count() - first_step);
-    spdlog::info("{} steps in {:.2f} s: {:.4g} particle-steps/s on {} thread(s)", sim_.step_count() - first_step, wall,
-                 steps * static_cast<double>(sim_.particles().size()) / wall, omp_get_max_threads());
+    if (!writer()) return;
+    spdlog::info("{} steps in {:.2f} s: {:.4g} particle-steps/s on {} rank(s) x {} thread(s)", sim_.step_count() - first_step, wall,
+                 steps * static_cast<double>(sim_.total_particles()) / wall, Communicator::world().size(), omp_get_max_threads());
     for (int p = 0; p < static_cast<int>(Phase::Count); ++p)
       spdlog::info("  {:<20} {:8.3f} s", kPhaseNames[p], sim_.timers().seconds(static_cast<Phase>(p)));
   }
 
   RunConfig cfg_;
   Simulation sim_;
-  TimeSeriesCsv csv_, kinetic_csv_;
+  std::optional<TimeSeriesCsv> csv_, kinetic_csv_;  // rank 0's
   BlockAverager averager_;
   std::int64_t next_snapshot_;
 };
@@ -191,6 +226,13 @@ RunOutcome start_run(const RunConfig& config, bool force) {
     }
   }();
   cfg.apply_start(sim.filling_factor());
+  const Communicator& comm = Communicator::world();
+  if (comm.rank() != 0) {  // the files are rank 0's; this rank only steps its share
+    comm.barrier();        // rank 0 has made the run directory (or failed, and stopped every rank)
+    sim.decompose(comm);
+    Run run(cfg, std::move(sim), std::nullopt, std::nullopt, 0, nullptr);
+    return run.loop();
+  }
   // Everything above only read the aggregate: a refused run creates nothing.
   dir.create_root();
   const RunLock lock = RunLock::for_run(config.run_dir);  // before anything in the directory is looked at or removed
@@ -201,11 +243,13 @@ RunOutcome start_run(const RunConfig& config, bool force) {
   dir.write_config(cfg.to_json());
   RunLog log(dir.log_path());
   return log.record_failure([&] {
-    spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
-                 cfg.run_dir);
+    spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}{}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
+                 cfg.run_dir, comm.distributed() ? fmt::format(" on {} ranks", comm.size()) : std::string());
     const Material& m = sim.config().material;
     spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
                  cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
+    comm.barrier();
+    if (comm.distributed()) sim.decompose(comm);
     Run run(cfg, std::move(sim), TimeSeriesCsv::create(dir.timeseries_path(), column_names(kTimeSeriesColumns)),
             TimeSeriesCsv::create(dir.kinetic_pressure_path(), column_names(kKineticPressureColumns)), 0, nullptr);
     return run.loop();
@@ -214,19 +258,14 @@ RunOutcome start_run(const RunConfig& config, bool force) {
 
 namespace {
 
-// resume_run under the run-directory lock, with run.log open.
-RunOutcome resume_locked(const std::string& run_dir, const ResumeOptions& options) {
-  const RunDirectory dir(run_dir);
+// The newest usable checkpoint of the run directory (corrupt ones set aside), read.
+std::pair<std::string, CheckpointData> newest_checkpoint(const RunDirectory& dir, const std::string& run_dir) {
   for (const auto& stale : dir.remove_stale_temporaries())
     spdlog::info("removed {}: a temporary checkpoint left by a writer that is gone", stale);
   const auto candidates = dir.checkpoints_newest_first();
-  std::optional<CheckpointData> data;
-  std::string used;
   for (const auto& path : candidates) {
     try {
-      data = read_checkpoint(path);
-      used = path;
-      break;
+      return {path, read_checkpoint(path)};
     } catch (const CheckpointSchemaError&) {
       throw;  // a valid checkpoint of another version: refuse, and leave it where it is
     } catch (const FileUnavailable&) {
@@ -237,26 +276,43 @@ RunOutcome resume_locked(const std::string& run_dir, const ResumeOptions& option
       spdlog::warn("skipping unusable checkpoint ({}); renamed to {}", e.what(), aside);
     }
   }
-  if (!data) throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} are corrupt)", run_dir, candidates.size()));
-  RunConfig cfg = RunConfig::from_json(data->config_json, used);
+  throw std::runtime_error(fmt::format("{}: no valid checkpoint (all {} are corrupt)", run_dir, candidates.size()));
+}
+
+// The run from a checkpoint: on one process, or — under mpirun — on every rank (each reads
+// the checkpoint rank 0 chose; the state is by id, so any rank count resumes it).
+RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options, const std::string& used, CheckpointData data) {
+  const Communicator& comm = Communicator::world();
+  RunConfig cfg = RunConfig::from_json(data.config_json, used);
   cfg.run_dir = run_dir;
   if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
   if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
   if (options.threads >= 0) cfg.threads = options.threads;
   cfg.validate();
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
-  Simulation sim(cfg.simulation(), std::move(data->engine));
-  spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}", run_dir, used, sim.step_count(), sim.filling_factor(),
-               cfg.phi_stop);
-  auto csv = TimeSeriesCsv::reopen(dir.timeseries_path(), data->timeseries_bytes);
-  auto kinetic_csv = TimeSeriesCsv::reopen(dir.kinetic_pressure_path(), data->kinetic_bytes);
-  Run run(cfg, std::move(sim), std::move(csv), std::move(kinetic_csv), data->next_snapshot, &data->block);
+  Simulation sim(cfg.simulation(), std::move(data.engine));
+  if (comm.distributed()) sim.decompose(comm);
+  spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}{}", run_dir, used, sim.step_count(), sim.filling_factor(),
+               cfg.phi_stop, comm.distributed() ? fmt::format(" on {} ranks", comm.size()) : std::string());
+  std::optional<TimeSeriesCsv> csv, kinetic_csv;
+  if (comm.rank() == 0) {
+    const RunDirectory dir(run_dir);
+    csv.emplace(TimeSeriesCsv::reopen(dir.timeseries_path(), data.timeseries_bytes));
+    kinetic_csv.emplace(TimeSeriesCsv::reopen(dir.kinetic_pressure_path(), data.kinetic_bytes));
+  }
+  Run run(cfg, std::move(sim), std::move(csv), std::move(kinetic_csv), data.next_snapshot, &data.block);
   return run.loop();
 }
 
 }  // namespace
 
 RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
+  const Communicator& comm = Communicator::world();
+  if (comm.rank() != 0) {  // rank 0 holds the lock and picks the checkpoint; this rank reads the one it names
+    const std::string used = comm.broadcast_from_0(std::string());
+    if (used.empty()) throw std::runtime_error("rank 0 found no checkpoint to resume from");
+    return resume_from(run_dir, options, used, read_checkpoint(used));
+  }
   const RunDirectory dir(run_dir);
   if (dir.checkpoints_newest_first().empty()) {
     refuse_if_in_use(run_dir);  // a run that has not checkpointed yet is in use, not "without checkpoints"
@@ -264,7 +320,11 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   }
   const RunLock lock = RunLock::for_run(run_dir);
   RunLog log(dir.log_path());  // before the checkpoints are read: a fallback is logged there too
-  return log.record_failure([&] { return resume_locked(run_dir, options); });
+  return log.record_failure([&] {
+    auto [used, data] = newest_checkpoint(dir, run_dir);
+    comm.broadcast_from_0(used);
+    return resume_from(run_dir, options, used, std::move(data));
+  });
 }
 
 }  // namespace dustdem

@@ -3,7 +3,7 @@
 namespace dustdem {
 
 SnapshotData snapshot_of(const Simulation& sim, const std::string& program_version) {
-  const Particles& p = sim.particles();
+  const Particles p = sim.whole_particles();  // by id under mpirun (collective), else the storage order
   const Material& m = sim.config().material;
   const std::size_t n = p.size();
   SnapshotData s;
