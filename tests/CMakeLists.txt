@@ -97,6 +97,11 @@ if(MPI_CXX_FOUND AND DUSTDEM_MPI)
     set_tests_properties(test_mpi_decomposition_np${ranks} PROPERTIES
       RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
   endforeach()
+  # Threads inside ranks: 2 ranks x 2 threads, the same bits.
+  add_test(NAME test_mpi_decomposition_np2_threads2
+           COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:test_mpi_decomposition> 20000)
+  set_tests_properties(test_mpi_decomposition_np2_threads2 PROPERTIES
+    RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=2;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
   add_test(NAME test_mpi_fault COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi_fault.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dustdem>)
   set_tests_properties(test_mpi_fault PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   add_test(NAME test_mpi_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi_runs.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dustdem>)
