@@ -59,6 +59,17 @@ struct ContactRecord {
   double f[std::size(kContactFields)];
 };
 
+// Every record in the buffers received from the ranks, in rank order.
+template <class Record, class ReadOne>
+std::vector<Record> read_records(const std::vector<std::vector<char>>& buffers, ReadOne read_one) {
+  std::vector<Record> out;
+  for (const auto& buf : buffers) {
+    Reader r(buf);
+    while (!r.done()) out.push_back(read_one(r));
+  }
+  return out;
+}
+
 double scaled(double x, double L) {
   const double s = x / L + 0.5;
   return s < 0 ? 0.0 : (s >= 1.0 ? std::nextafter(1.0, 0.0) : s);
@@ -115,29 +126,21 @@ void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, doubl
   const auto particles_in = comm_.all_to_all(particles_out);
   const auto contacts_in = comm_.all_to_all(contacts_out);
 
-  std::vector<ParticleRecord> own;
-  for (const auto& buf : particles_in) {
-    Reader r(buf);
-    while (!r.done()) {
-      ParticleRecord rec{};
-      rec.id = r.get<std::int64_t>();
-      for (double& v : rec.f) v = r.get<double>();
-      own.push_back(rec);
-    }
-  }
+  std::vector<ParticleRecord> own = read_records<ParticleRecord>(particles_in, [](Reader& r) {
+    ParticleRecord rec{};
+    rec.id = r.get<std::int64_t>();
+    for (double& v : rec.f) v = r.get<double>();
+    return rec;
+  });
   std::sort(own.begin(), own.end(), [](const ParticleRecord& u, const ParticleRecord& v) { return u.id < v.id; });
-  std::vector<ContactRecord> contacts;
-  for (const auto& buf : contacts_in) {
-    Reader r(buf);
-    while (!r.done()) {
-      ContactRecord rec{};
-      rec.key = r.get<std::uint64_t>();
-      rec.id_a = r.get<std::int64_t>();
-      rec.id_b = r.get<std::int64_t>();
-      for (double& v : rec.f) v = r.get<double>();
-      contacts.push_back(rec);
-    }
-  }
+  std::vector<ContactRecord> contacts = read_records<ContactRecord>(contacts_in, [](Reader& r) {
+    ContactRecord rec{};
+    rec.key = r.get<std::uint64_t>();
+    rec.id_a = r.get<std::int64_t>();
+    rec.id_b = r.get<std::int64_t>();
+    for (double& v : rec.f) v = r.get<double>();
+    return rec;
+  });
   // Both holders of a contact send it: the copies are identical (evaluated from the same
   // inputs); one is kept.
   std::sort(contacts.begin(), contacts.end(), [](const ContactRecord& u, const ContactRecord& v) { return u.key < v.key; });
