@@ -34,4 +34,22 @@ if [ $rc -eq 0 ]; then fail "a rank killed by SIGKILL: exit 0"; fi
 if [ $rc -eq 124 ]; then fail "a rank killed by SIGKILL: the others hung (timeout)"; fi
 [ $rc -ne 0 ] && [ $rc -ne 124 ] && echo "ok a rank killed by a signal: mpirun stopped the others, exit $rc"
 if pgrep -f "dustdem bench $work/good.h5" > /dev/null; then fail "ranks left running"; pkill -KILL -f "dustdem bench $work/good.h5"; fi
+
+# A rank killed while checkpoints are written (one every ~0.6 s): whatever the moment, the
+# newest checkpoint left is whole — the resume reads it without setting any aside.
+( timeout 120 "$mpirun" --oversubscribe -np 2 "$dustdem" compress "$work/good.h5" -o "$work/run" --cv 2e-4 --kn 0.01 --threads 1 \
+    --checkpoint-minutes 0.01 --max-steps 100000000 > "$work/out3" 2>&1 ) &
+runner=$!
+for _ in $(seq 300); do sleep 0.1; [ "$(ls "$work/run/checkpoints" 2> /dev/null | wc -l)" -ge 2 ] && break; done
+sleep 0.$((RANDOM % 9 + 1))
+pkill -KILL -f "dustdem compress $work/good.h5 -o $work/run" -n
+rc=0
+wait $runner || rc=$?
+[ $rc -ne 0 ] || fail "a rank killed during checkpointing: exit 0"
+rc=0
+"$dustdem" resume "$work/run" --max-steps 1 > "$work/out4" 2>&1 || rc=$?
+# --max-steps 1 lies behind the checkpoint: the resume reads it and stops at once.
+if grep -q "skipping unusable checkpoint" "$work/run/run.log"; then fail "a partial checkpoint was left as the newest: $(grep skipping "$work/run/run.log")"; fi
+grep -q "resuming" "$work/run/run.log" || fail "the resume after the kill did not read a checkpoint: $(tail -3 "$work/out4")"
+echo "ok a rank killed during checkpointing: the newest checkpoint ($(ls "$work/run/checkpoints" | sort -t_ -k2 -n | tail -1)) is whole and resumes"
 exit $failures
