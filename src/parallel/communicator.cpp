@@ -12,6 +12,7 @@ namespace dustdem {
 
 namespace {
 
+#if defined(DUSTDEM_HAVE_MPI)
 bool started_by_mpirun() {
   // Open MPI's launcher sets OMPI_COMM_WORLD_SIZE; PMI launchers (MPICH, Slurm) set PMI_SIZE.
   return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr ||
@@ -23,6 +24,7 @@ struct Timer {
   std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
   ~Timer() { total += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); }
 };
+#endif
 
 }  // namespace
 
@@ -189,8 +191,8 @@ std::vector<std::vector<char>> Communicator::all_to_all(const std::vector<std::v
 #endif
 }
 
-void Communicator::exchange(const std::vector<int>& partners, const std::vector<std::vector<double>>& send,
-                            std::vector<std::vector<double>>& recv) const {
+void Communicator::exchange([[maybe_unused]] const std::vector<int>& partners, [[maybe_unused]] const std::vector<std::vector<double>>& send,
+                            [[maybe_unused]] std::vector<std::vector<double>>& recv) const {
   if (!mpi_) return;
 #if defined(DUSTDEM_HAVE_MPI)
   const Timer timer{seconds_};
