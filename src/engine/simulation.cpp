@@ -22,7 +22,7 @@ std::int64_t Simulation::total_contacts() const {
   return dd_->comm().sum(mine);
 }
 
-Particles Simulation::whole_particles() const { return dd_ ? dd_->gather_owned(p_) : p_; }
+Particles Simulation::whole_particles(bool everywhere) const { return dd_ ? dd_->gather_owned(p_, everywhere) : p_; }
 
 void Simulation::decompose(const Communicator& comm) {
   total_particles_ = static_cast<std::int64_t>(p_.size());

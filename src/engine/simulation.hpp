@@ -98,7 +98,7 @@ class Simulation {
   // whole: the number of particles and of contacts over all ranks, and every particle by id.
   std::int64_t total_particles() const;
   std::int64_t total_contacts() const;
-  Particles whole_particles() const;
+  Particles whole_particles(bool everywhere = true) const;  // false: on rank 0 only (empty elsewhere)
 
   PhaseTimers& timers() { return timers_; }
   std::int64_t rebuilds() const { return candidates_.rebuilds(); }

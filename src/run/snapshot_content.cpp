@@ -3,7 +3,8 @@
 namespace dustdem {
 
 SnapshotData snapshot_of(const Simulation& sim, const std::string& program_version) {
-  const Particles p = sim.whole_particles();  // by id under mpirun (collective), else the storage order
+  // Under mpirun: collective, the whole state by id on rank 0 (which writes it), empty elsewhere.
+  const Particles p = sim.whole_particles(false);
   const Material& m = sim.config().material;
   const std::size_t n = p.size();
   SnapshotData s;

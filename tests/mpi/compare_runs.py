@@ -1,5 +1,6 @@
-"""tests/mpi: compare two run directories' final checkpoints (particles by id, contacts by id pair: bitwise)
-and their time series (relative to each column's largest value)."""
+"""tests/mpi: compare two run directories' final checkpoints and their snapshots (particles by
+id, contacts by id pair: bitwise) and their time series (relative to each column's largest
+value)."""
 import sys
 import h5py
 import numpy as np
@@ -21,6 +22,27 @@ oa, ob = np.argsort(ka), np.argsort(kb)
 same_keys = len(ka) == len(kb) and np.array_equal(ka[oa], kb[ob])
 bad_c = [k for k in a if k.startswith("contacts/") and "index" not in k and not (same_keys and np.array_equal(a[k][oa], b[k][ob]))]
 print(f"particles: {len(ia)}, fields differing: {bad}; contacts: {len(ka)} vs {len(kb)}, same pairs: {same_keys}, fields differing: {bad_c}")
+# Snapshots of the two runs, file by file: particles by id, contacts by id pair, bitwise.
+import glob, os
+def run_dir(ckpt):
+    return os.path.dirname(os.path.dirname(ckpt))
+snaps_a = sorted(os.path.basename(p) for p in glob.glob(os.path.join(run_dir(sys.argv[1]), "snapshots", "phi_*.h5")))
+snaps_b = sorted(os.path.basename(p) for p in glob.glob(os.path.join(run_dir(sys.argv[2]), "snapshots", "phi_*.h5")))
+snap_bad = [] if snaps_a == snaps_b else [f"snapshot files differ: {snaps_a} vs {snaps_b}"]
+for name in snaps_a if snaps_a == snaps_b else []:
+    sa = load(os.path.join(run_dir(sys.argv[1]), "snapshots", name))
+    sb = load(os.path.join(run_dir(sys.argv[2]), "snapshots", name))
+    pa, pb = np.argsort(sa["particles/id"]), np.argsort(sb["particles/id"])
+    for k in ("particles/position", "particles/velocity", "particles/angular_velocity"):
+        if not np.array_equal(sa[k][pa], sb[k][pb]): snap_bad.append(f"{name}: {k}")
+    def pairs(d):
+        ids = d["contacts/ids"].reshape(-1, 2)
+        return np.minimum(ids[:, 0], ids[:, 1]) * (1 << 32) + np.maximum(ids[:, 0], ids[:, 1])
+    ca, cb = np.argsort(pairs(sa)), np.argsort(pairs(sb))
+    if not np.array_equal(pairs(sa)[ca], pairs(sb)[cb]): snap_bad.append(f"{name}: contact pairs"); continue
+    for k in ("contacts/F_jkr", "contacts/F_damp", "contacts/d", "contacts/x", "contacts/phi_twist", "contacts/xi", "contacts/zeta"):
+        if not np.array_equal(sa[k].reshape(len(ca), -1)[ca], sb[k].reshape(len(cb), -1)[cb]): snap_bad.append(f"{name}: {k}")
+print(f"snapshots: {len(snaps_a)} compared, differing: {snap_bad}")
 ta = np.genfromtxt(sys.argv[3], delimiter=",", names=True)
 tb = np.genfromtxt(sys.argv[4], delimiter=",", names=True)
 worst, name = 0.0, ""
@@ -29,6 +51,6 @@ for n in ta.dtype.names:
     d = float(np.max(np.abs(ta[n] - tb[n]))) / scale
     if d > worst: worst, name = d, n
 print(f"time series: {len(ta)} vs {len(tb)} rows; largest difference {worst:.3g} (column {name}, relative to its largest value)")
-ok = not bad and same_keys and not bad_c and len(ta) == len(tb) and worst <= 1e-12
+ok = not bad and same_keys and not bad_c and not snap_bad and len(ta) == len(tb) and worst <= 1e-12
 print("OK" if ok else "DIFFERENT")
 sys.exit(0 if ok else 1)

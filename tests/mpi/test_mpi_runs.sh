@@ -24,7 +24,7 @@ opts=(--cv 2e-4 --kn 0.01 --threads 1)
 timeout 600 "$mpirun" --oversubscribe -np 4 "$dustdem" compress agg.h5 -o four "${opts[@]}" --max-steps 20000 > four.out 2>&1 ||
   fail "compress on 4 ranks: $(tail -3 four.out)"
 if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_20000.h5 four/checkpoints/ckpt_20000.h5 one/timeseries.csv \
-   four/timeseries.csv > cmp0.out; then echo "ok 4 ranks: $(head -2 cmp0.out | tr '\n' ' ')"
+   four/timeseries.csv > cmp0.out; then echo "ok 4 ranks: $(head -3 cmp0.out | tr '\n' ' ')"
 else fail "4 ranks: $(cat cmp0.out)"; fi
 
 # (1) 3 ranks, then 2 ranks.
@@ -35,7 +35,7 @@ timeout 600 "$mpirun" --oversubscribe -np 2 "$dustdem" resume three --max-steps 
   fail "resume on 2 ranks: $(tail -3 three_resume.out)"
 grep -q "resuming .* on 2 ranks" three/run.log || fail "run.log does not show the resume on 2 ranks"
 if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_20000.h5 three/checkpoints/ckpt_20000.h5 one/timeseries.csv \
-   three/timeseries.csv > cmp1.out; then echo "ok 3 ranks, then resumed on 2: $(head -2 cmp1.out | tr '\n' ' ')"
+   three/timeseries.csv > cmp1.out; then echo "ok 3 ranks, then resumed on 2: $(head -3 cmp1.out | tr '\n' ' ')"
 else fail "3 ranks then 2: $(cat cmp1.out)"; fi
 
 # (2) SIGTERM to mpirun, then one process. Open MPI 4.1's mpirun signals the ranks, which stop
@@ -77,6 +77,6 @@ echo "ok SIGTERM to tools/mpirun.sh: exit $rc, $(grep -o 'stopped by signal 10 a
 [ "${term_step:-30000}" -lt 30000 ] || fail "the SIGTERM came too late (step ${term_step:-none})"
 "$dustdem" resume term --max-steps 30000 --threads 1 > term_resume.out 2>&1 || fail "resume as one process: $(tail -3 term_resume.out)"
 if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_30000.h5 term/checkpoints/ckpt_30000.h5 one/timeseries.csv \
-   term/timeseries.csv > cmp2.out; then echo "ok 2 ranks stopped by SIGTERM, resumed as one process: $(head -2 cmp2.out | tr '\n' ' ')"
+   term/timeseries.csv > cmp2.out; then echo "ok 2 ranks stopped by SIGTERM, resumed as one process: $(head -3 cmp2.out | tr '\n' ' ')"
 else fail "SIGTERM then one process: $(cat cmp2.out)"; fi
 exit $failures
