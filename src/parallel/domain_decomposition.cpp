@@ -234,9 +234,7 @@ void DomainDecomposition::update_ghosts(Particles& p) const {
         (p.*kParticleFields[f].member)[recv_begin_[k] + g] = in[k][g * kKinematicFields + f];
 }
 
-std::vector<std::pair<std::uint64_t, std::vector<double>>> DomainDecomposition::gather_contacts(const Particles& p,
-                                                                                             const ContactMap& c) const {
-  (void)p;
+std::vector<std::pair<std::uint64_t, std::vector<double>>> DomainDecomposition::gather_contacts(const ContactMap& c) const {
   std::vector<std::int64_t> keys;
   std::vector<double> fields;
   for (std::size_t s = 0; s < c.size(); ++s) {

@@ -55,7 +55,7 @@ class DomainDecomposition {
                     SlotOutputs& whole_out) const;
   // Every contact's key and spring state (kContactFields), by key, gathered on every rank;
   // each contact comes from the rank that owns its end a.
-  std::vector<std::pair<std::uint64_t, std::vector<double>>> gather_contacts(const Particles& p, const ContactMap& c) const;
+  std::vector<std::pair<std::uint64_t, std::vector<double>>> gather_contacts(const ContactMap& c) const;
 
  private:
   void redistribute_marked(Particles& p, ContactMap& c, double L, const std::vector<char>& mine);

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
       straddling_periodic = std::max(straddling_periodic, comm.sum(across_periodic));
     }
     const Particles whole = dd.whole_particles();
-    const auto springs = dd.decomposition()->gather_contacts(dd.particles(), dd.contacts());
+    const auto springs = dd.decomposition()->gather_contacts(dd.contacts());
     const std::int64_t contacts = dd.total_contacts();
     if (comm.rank() == 0) {
       Simulation one(compressing(), agg.positions, agg.bonds);
