@@ -36,14 +36,16 @@ double max_omega2(const Particles& p) {
 }
 
 Energies stored_energies(const ContactLaw& law, double mass, double inertia, const Particles& p, const ContactMap& c,
-                         const Domain& dom) {
+                         const Domain& dom, std::int32_t owned) {
   Energies e;
   const auto sp = law.springs;
-  for (std::size_t k = 0; k < p.size(); ++k) {
+  const std::size_t n = std::min(p.size(), static_cast<std::size_t>(owned));
+  for (std::size_t k = 0; k < n; ++k) {
     e.kinetic += 0.5 * mass * (p.vx[k] * p.vx[k] + p.vy[k] * p.vy[k] + p.vz[k] * p.vz[k]);
     e.rotational += 0.5 * inertia * (p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]);
   }
   for (std::size_t k = 0; k < c.size(); ++k) {
+    if (c.a[k] >= owned) continue;  // booked by the rank that owns end a
     const SlotGeometry g = slot_geometry(p, c, dom, k);
     const double d = norm(g.r);
     e.normal += law.normal.potential_at(d);

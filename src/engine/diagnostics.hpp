@@ -3,6 +3,7 @@
 // ledger (MODEL §10.7), the peculiar kinetic energy of the pressure (MODEL §7), contact
 // records (MODEL §8), momenta.
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "contact_kernel.hpp"
@@ -29,8 +30,9 @@ struct ContactRecord {
 // Σ |v − u(x)|² with u the per-axis least-squares linear flow, from the kick's sums.
 double peculiar_v2(const KickSums& s, std::size_t n);
 double max_omega2(const Particles& p);
+// Over particles [0, owned) and the contacts whose end a is one of them (all by default).
 Energies stored_energies(const ContactLaw& law, double mass, double inertia, const Particles& p, const ContactMap& c,
-                         const Domain& dom);
+                         const Domain& dom, std::int32_t owned = std::numeric_limits<std::int32_t>::max());
 std::vector<ContactRecord> contact_records(const ContactLaw& law, const Particles& p, const ContactMap& c, const SlotOutputs& out,
                                            const Domain& dom);
 Vec3 linear_momentum(double mass, const Particles& p);

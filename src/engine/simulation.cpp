@@ -26,13 +26,19 @@ Particles Simulation::whole_particles(bool everywhere) const { return dd_ ? dd_-
 
 void Simulation::decompose(const Communicator& comm) {
   total_particles_ = static_cast<std::int64_t>(p_.size());
+  if (cfg_.scalar_contact_pass)
+    throw std::invalid_argument("domain decomposition: the scalar reference contact pass runs on one process only");
   if (mat_.delta_c >= candidates_.cutoff() - 2 * mat_.r1)
     throw std::invalid_argument("domain decomposition: the Verlet skin must exceed the longest contact's stretch delta_c");
   dd_ = std::make_shared<DomainDecomposition>(comm, candidates_.cutoff());
   // The ledger's running sums are the whole system's on every rank: rank 0 keeps them, the
   // others count from zero (dissipation() adds the ranks' shares).
-  if (comm.rank() != 0) lost_ = Dissipation{};
-  dd_->scatter_whole(p_, c_, dom_.length());
+  // The same holds for the last pass's sums until the next pass recomputes them.
+  if (comm.rank() != 0) {
+    lost_ = Dissipation{};
+    sums_ = StepSums{};
+  }
+  dd_->scatter_whole(p_, c_, out_, dom_.length());
   candidates_.rebuild(p_, c_, dom_, false);
 }
 
@@ -66,11 +72,15 @@ Dissipation Simulation::dissipation() const {
 
 Energies Simulation::energies() const {
   if (!dd_) return stored_energies(law_, mat_.m, mat_.I, p_, c_, dom_);
-  Particles p;
-  ContactMap c;
-  SlotOutputs out;
-  gather_whole(p, c, out);
-  return stored_energies(law_, mat_.m, mat_.I, p, c, dom_);
+  // Each rank its own particles and the contacts it books, then the ranks in rank order.
+  const Energies e = stored_energies(law_, mat_.m, mat_.I, p_, c_, dom_, owned());
+  const auto all = dd_->comm().all_gather(std::vector<double>{e.kinetic, e.rotational, e.normal, e.roll, e.slide, e.twist});
+  Energies sum;
+  for (std::size_t r = 0; r < all.size(); r += 6) {
+    sum.kinetic += all[r]; sum.rotational += all[r + 1]; sum.normal += all[r + 2];
+    sum.roll += all[r + 3]; sum.slide += all[r + 4]; sum.twist += all[r + 5];
+  }
+  return sum;
 }
 
 std::vector<ContactRecord> Simulation::contact_records() const {
@@ -120,7 +130,7 @@ void Simulation::drift() {
 void Simulation::update_neighbours() {
   if (dd_) {  // all ranks rebuild together; the storage order is the decomposition's
     if (dd_->comm().any(candidates_.stale(dom_.length()))) {
-      dd_->redistribute(p_, c_, dom_.length());
+      dd_->redistribute(p_, c_, out_, dom_.length());
       candidates_.rebuild(p_, c_, dom_, false);
     }
     return;

@@ -57,6 +57,7 @@ struct ContactRecord {
   std::uint64_t key;
   std::int64_t id_a, id_b;
   double f[std::size(kContactFields)];
+  double o[std::size(kSlotOutputFields)];  // the last force pass's results (checkpointed)
 };
 
 // Every record in the buffers received from the ranks, in rank order.
@@ -77,19 +78,19 @@ double scaled(double x, double L) {
 
 }  // namespace
 
-void DomainDecomposition::scatter_whole(Particles& p, ContactMap& c, double L) {
+void DomainDecomposition::scatter_whole(Particles& p, ContactMap& c, SlotOutputs& out, double L) {
   std::vector<char> mine(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) mine[k] = p.id[k] % comm_.size() == comm_.rank();
-  redistribute_marked(p, c, L, mine);
+  redistribute_marked(p, c, out, L, mine);
 }
 
-void DomainDecomposition::redistribute(Particles& p, ContactMap& c, double L) {
+void DomainDecomposition::redistribute(Particles& p, ContactMap& c, SlotOutputs& out, double L) {
   std::vector<char> mine(p.size(), 0);
   std::fill(mine.begin(), mine.begin() + static_cast<std::ptrdiff_t>(n_owned_), 1);
-  redistribute_marked(p, c, L, mine);
+  redistribute_marked(p, c, out, L, mine);
 }
 
-void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, double L, const std::vector<char>& mine) {
+void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, SlotOutputs& out, double L, const std::vector<char>& mine) {
   const int R = comm_.size(), me = comm_.rank();
   // 1. New cuts from every rank's own particles (the same on every rank).
   std::vector<double> sx, sy, sz;
@@ -120,6 +121,7 @@ void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, doubl
       b.put(p.id[a]);
       b.put(p.id[bb]);
       for (const auto& f : kContactFields) b.put((c.*f.member)[s]);
+      for (const auto& f : kSlotOutputFields) b.put(s < out.size() ? (out.*f.member)[s] : 0.0);
       if (owner[a] == owner[bb]) break;  // one copy to a rank that owns both ends
     }
   }
@@ -139,6 +141,7 @@ void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, doubl
     rec.id_a = r.get<std::int64_t>();
     rec.id_b = r.get<std::int64_t>();
     for (double& v : rec.f) v = r.get<double>();
+    for (double& v : rec.o) v = r.get<double>();
     return rec;
   });
   // Both holders of a contact send it: the copies are identical (evaluated from the same
@@ -201,6 +204,7 @@ void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, doubl
   index.reserve(q.size());
   for (std::size_t k = 0; k < q.size(); ++k) index.emplace(q.id[k], static_cast<std::int32_t>(k));
   c.clear();
+  std::vector<const ContactRecord*> kept;
   for (const auto& rec : contacts) {
     const auto ia = index.find(rec.id_a), ib = index.find(rec.id_b);
     if (ia == index.end() || ib == index.end())
@@ -210,6 +214,12 @@ void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, doubl
     if (static_cast<std::size_t>(ia->second) >= n_owned_ && static_cast<std::size_t>(ib->second) >= n_owned_) continue;
     c.insert(rec.key, ia->second, ib->second, {rec.f[0], rec.f[1], rec.f[2]}, {rec.f[3], rec.f[4], rec.f[5]}, rec.f[6],
              {rec.f[7], rec.f[8], rec.f[9]});
+    kept.push_back(&rec);
+  }
+  out.resize(kept.size());
+  for (std::size_t s = 0; s < kept.size(); ++s) {
+    std::size_t field = 0;
+    for (const auto& f : kSlotOutputFields) (out.*f.member)[s] = kept[s]->o[field++];
   }
   p = std::move(q);
   std::vector<std::int64_t> counts = comm_.all_gather(std::vector<std::int64_t>{static_cast<std::int64_t>(n_owned_)});

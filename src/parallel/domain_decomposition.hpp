@@ -29,10 +29,11 @@ class DomainDecomposition {
 
   // Every rank holds the same whole state (the start, or a checkpoint every rank read):
   // keeps this rank's share. Then as redistribute.
-  void scatter_whole(Particles& p, ContactMap& c, double L);
+  void scatter_whole(Particles& p, ContactMap& c, SlotOutputs& out, double L);
   // At a neighbour rebuild: new cuts, particles to their new owners with their contacts, new
   // ghosts. Particles [0, n_owned()) are this rank's afterwards, in id order.
-  void redistribute(Particles& p, ContactMap& c, double L);
+  // The contacts' slot outputs travel with them (`out` follows `c`).
+  void redistribute(Particles& p, ContactMap& c, SlotOutputs& out, double L);
   // Once per step after the drift: the ghosts' x, v, ω, q from their owners.
   void update_ghosts(Particles& p) const;
 
@@ -58,7 +59,7 @@ class DomainDecomposition {
   std::vector<std::pair<std::uint64_t, std::vector<double>>> gather_contacts(const ContactMap& c) const;
 
  private:
-  void redistribute_marked(Particles& p, ContactMap& c, double L, const std::vector<char>& mine);
+  void redistribute_marked(Particles& p, ContactMap& c, SlotOutputs& out, double L, const std::vector<char>& mine);
   const Communicator& comm_;
   double halo_;
   Decomposition decomposition_;

@@ -20,7 +20,15 @@ def contact_keys(d):
 ka, kb = contact_keys(a), contact_keys(b)
 oa, ob = np.argsort(ka), np.argsort(kb)
 same_keys = len(ka) == len(kb) and np.array_equal(ka[oa], kb[ob])
-bad_c = [k for k in a if k.startswith("contacts/") and "index" not in k and not (same_keys and np.array_equal(a[k][oa], b[k][ob]))]
+bad_c = [k for k in a if (k.startswith("contacts/") or k.startswith("slot_outputs/")) and "index" not in k
+         and not (same_keys and np.array_equal(a[k][oa], b[k][ob]))]
+# The sums over contacts and particles follow the ranks' order in their last bits.
+def close(x, y):
+    return np.allclose(x, y, rtol=1e-12, atol=1e-12 * max(1e-300, float(np.max(np.abs(x)))))
+bad_s = [k for k in a if k.split("/")[0] in ("sums", "dissipation", "block_sums") or k in ("scalars/kinetic", "scalars/kinetic_peculiar")
+         if not close(a[k], b[k])]
+bad_s += [k for k in ("scalars/t", "scalars/L", "scalars/L0", "counters/step") if not np.array_equal(a[k], b[k])]
+bad_c += bad_s
 print(f"particles: {len(ia)}, fields differing: {bad}; contacts: {len(ka)} vs {len(kb)}, same pairs: {same_keys}, fields differing: {bad_c}")
 # Snapshots of the two runs, file by file: particles by id, contacts by id pair, bitwise.
 import glob, os

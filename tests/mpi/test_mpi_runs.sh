@@ -38,6 +38,14 @@ if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_20000.h5 three/
    three/timeseries.csv > cmp1.out; then echo "ok 3 ranks, then resumed on 2: $(head -3 cmp1.out | tr '\n' ' ')"
 else fail "3 ranks then 2: $(cat cmp1.out)"; fi
 
+# (1b) A resume that ends before its first step (the step limit is reached) rewrites the
+# newest checkpoint from the state as read: it must stay the same.
+timeout 600 "$mpirun" --oversubscribe -np 2 "$dustdem" resume three --max-steps 20000 --threads 1 > three_again.out 2>&1 ||
+  fail "resume at the step limit on 2 ranks: $(tail -3 three_again.out)"
+if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_20000.h5 three/checkpoints/ckpt_20000.h5 one/timeseries.csv \
+   three/timeseries.csv > cmp1b.out; then echo "ok a resume on 2 ranks that takes no step rewrites the same checkpoint"
+else fail "resume at the step limit: $(cat cmp1b.out)"; fi
+
 # (2) SIGTERM to mpirun, then one process. Open MPI 4.1's mpirun signals the ranks, which stop
 # together at one step and checkpoint; mpirun itself then exits 1 (it reports a job it was told
 # to terminate as failed, and refuses to forward SIGTERM instead: ess_base_forward_signals).
