@@ -92,7 +92,9 @@ class Simulation {
   // Under MPI: from the whole state (the same on every rank), this rank keeps its share —
   // its particles, their ghosts, the contacts that touch its particles — and steps only that
   // from now on (parallel/domain_decomposition.hpp). The trajectory stays bitwise the one of a
-  // single process. Supported so far: step(), run() and the accessors below marked "whole".
+  // single process. The observers' accessors (sums, dissipation, energies, contact_records,
+  // export_state, total_*) are then collective and return the whole system's; refresh_forces
+  // and particles() stay rank-local.
   void decompose(const Communicator& comm);
   const DomainDecomposition* decomposition() const { return dd_.get(); }
   // whole: the number of particles and of contacts over all ranks, and every particle by id.
