@@ -59,7 +59,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    const int code = app.exit(e);  // --help, --version, or a bad option
+    dustdem::Communicator::finalize();
+    return code;
   } catch (const std::bad_alloc&) {
     spdlog::error("{}dustdem {}: out of memory (std::bad_alloc): the input asks for more memory than this machine has, or is corrupt",
                   rank_prefix(world), subcommand_name(app));
