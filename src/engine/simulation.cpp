@@ -50,23 +50,19 @@ void Simulation::gather_whole(Particles& p, ContactMap& c, SlotOutputs& out) con
 
 StepSums Simulation::sums() const {
   if (!dd_) return sums_;
-  const auto all = dd_->comm().all_gather(std::vector<double>{sums_.virial_jkr, sums_.virial_damp, sums_.force_jkr,
-                                                              sums_.force_positive, static_cast<double>(sums_.n_positive)});
-  StepSums s;  // rank by rank, in rank order
-  for (std::size_t r = 0; r < all.size(); r += 5) {
-    s.virial_jkr += all[r]; s.virial_damp += all[r + 1]; s.force_jkr += all[r + 2]; s.force_positive += all[r + 3];
-    s.n_positive += static_cast<std::int64_t>(all[r + 4]);
-  }
+  const auto g = dd_->comm().sum_in_rank_order({sums_.virial_jkr, sums_.virial_damp, sums_.force_jkr, sums_.force_positive,
+                                                static_cast<double>(sums_.n_positive)});
+  StepSums s;
+  s.virial_jkr = g[0]; s.virial_damp = g[1]; s.force_jkr = g[2]; s.force_positive = g[3];
+  s.n_positive = static_cast<std::int64_t>(g[4]);
   return s;
 }
 
 Dissipation Simulation::dissipation() const {
   if (!dd_) return lost_;
-  const auto all = dd_->comm().all_gather(std::vector<double>{lost_.damp, lost_.roll, lost_.slide, lost_.twist, lost_.breaking, lost_.snap_in});
+  const auto g = dd_->comm().sum_in_rank_order({lost_.damp, lost_.roll, lost_.slide, lost_.twist, lost_.breaking, lost_.snap_in});
   Dissipation d;
-  for (std::size_t r = 0; r < all.size(); r += 6) {
-    d.damp += all[r]; d.roll += all[r + 1]; d.slide += all[r + 2]; d.twist += all[r + 3]; d.breaking += all[r + 4]; d.snap_in += all[r + 5];
-  }
+  d.damp = g[0]; d.roll = g[1]; d.slide = g[2]; d.twist = g[3]; d.breaking = g[4]; d.snap_in = g[5];
   return d;
 }
 
@@ -74,12 +70,9 @@ Energies Simulation::energies() const {
   if (!dd_) return stored_energies(law_, mat_.m, mat_.I, p_, c_, dom_);
   // Each rank its own particles and the contacts it books, then the ranks in rank order.
   const Energies e = stored_energies(law_, mat_.m, mat_.I, p_, c_, dom_, owned());
-  const auto all = dd_->comm().all_gather(std::vector<double>{e.kinetic, e.rotational, e.normal, e.roll, e.slide, e.twist});
+  const auto g = dd_->comm().sum_in_rank_order({e.kinetic, e.rotational, e.normal, e.roll, e.slide, e.twist});
   Energies sum;
-  for (std::size_t r = 0; r < all.size(); r += 6) {
-    sum.kinetic += all[r]; sum.rotational += all[r + 1]; sum.normal += all[r + 2];
-    sum.roll += all[r + 3]; sum.slide += all[r + 4]; sum.twist += all[r + 5];
-  }
+  sum.kinetic = g[0]; sum.rotational = g[1]; sum.normal = g[2]; sum.roll = g[3]; sum.slide = g[4]; sum.twist = g[5];
   return sum;
 }
 

@@ -138,6 +138,14 @@ std::vector<T> gather_root(const std::vector<T>& mine, MPI_Datatype type, int ra
 #endif
 }  // namespace
 
+std::vector<double> Communicator::sum_in_rank_order(const std::vector<double>& mine) const {
+  const std::vector<double> all = all_gather(mine);
+  std::vector<double> sum(mine.size(), 0.0);
+  for (std::size_t r = 0; r + mine.size() <= all.size() && !mine.empty(); r += mine.size())
+    for (std::size_t k = 0; k < mine.size(); ++k) sum[k] += all[r + k];
+  return sum;
+}
+
 std::vector<double> Communicator::gather_to_0(const std::vector<double>& mine) const {
   DUSTDEM_MPI_OR(mine)
 #if defined(DUSTDEM_HAVE_MPI)

@@ -28,6 +28,9 @@ class Communicator {
   double max(double mine) const;
   double sum(double mine) const;  // rank order: deterministic for a given rank count
   std::int64_t sum(std::int64_t mine) const;
+  // Element by element, the sum over the ranks taken in rank order (deterministic for a
+  // given rank count; every rank gets it).
+  std::vector<double> sum_in_rank_order(const std::vector<double>& mine) const;
   // Every rank's values, concatenated in rank order.
   std::vector<double> all_gather(const std::vector<double>& mine) const;
   std::vector<std::int64_t> all_gather(const std::vector<std::int64_t>& mine) const;
