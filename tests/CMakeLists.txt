@@ -102,6 +102,12 @@ if(MPI_CXX_FOUND AND DUSTDEM_MPI)
            COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 2 $<TARGET_FILE:test_mpi_decomposition> 20000)
   set_tests_properties(test_mpi_decomposition_np2_threads2 PROPERTIES
     RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=2;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  # Every transfer in pieces of at most 4 KiB (rounds of gathers, chunked point-to-point
+  # messages and broadcasts): the path a 2^24-particle checkpoint takes past MPI's int counts.
+  add_test(NAME test_mpi_decomposition_np3_small_messages
+           COMMAND ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG} 3 $<TARGET_FILE:test_mpi_decomposition> 20000)
+  set_tests_properties(test_mpi_decomposition_np3_small_messages PROPERTIES
+    RUN_SERIAL TRUE TIMEOUT 600 ENVIRONMENT "OMP_NUM_THREADS=1;DUSTDEM_MPI_MESSAGE_BYTES=4096;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
   add_test(NAME test_mpi_fault COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi_fault.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dustdem>)
   set_tests_properties(test_mpi_fault PROPERTIES RUN_SERIAL TRUE TIMEOUT 300)
   add_test(NAME test_mpi_runs COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/test_mpi_runs.sh ${MPIEXEC_EXECUTABLE} $<TARGET_FILE:dustdem>)

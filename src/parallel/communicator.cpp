@@ -1,6 +1,9 @@
 #include "parallel/communicator.hpp"
 
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
 
@@ -18,6 +21,26 @@ bool started_by_mpirun() {
   return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr ||
          std::getenv("PMIX_RANK") != nullptr;
 }
+
+// DUSTDEM_MPI_MESSAGE_BYTES lowers the piece size so that the tests send everything in many
+// small pieces.
+std::size_t message_limit_from_environment(int rank) {
+  const char* text = std::getenv("DUSTDEM_MPI_MESSAGE_BYTES");
+  if (text == nullptr) return Communicator::kMaxMessageBytes;
+  char* end = nullptr;
+  errno = 0;
+  const unsigned long long v = std::strtoull(text, &end, 10);
+  if (errno != 0 || end == text || *end != '\0' || text[0] == '-' || v < 16 || v > Communicator::kMaxMessageBytes) {
+    std::fprintf(stderr, "rank %d: DUSTDEM_MPI_MESSAGE_BYTES = '%s': expected a whole number of bytes from 16 to %zu\n", rank, text,
+                 Communicator::kMaxMessageBytes);
+    MPI_Abort(MPI_COMM_WORLD, 1);
+  }
+  return static_cast<std::size_t>(v);
+}
+
+// [begin, end) of piece `k` when n items go in pieces of at most `piece` items.
+std::size_t piece_begin(std::size_t n, std::size_t piece, std::size_t k) { return std::min(n, k * piece); }
+std::size_t pieces(std::size_t n, std::size_t piece) { return (n + piece - 1) / piece; }
 
 struct Timer {
   double& total;
@@ -39,6 +62,7 @@ Communicator& Communicator::world() {
       MPI_Comm_rank(MPI_COMM_WORLD, &w.rank_);
       MPI_Comm_size(MPI_COMM_WORLD, &w.size_);
       w.mpi_ = true;
+      w.message_bytes_ = message_limit_from_environment(w.rank_);
     }
 #endif
     return w;
@@ -110,30 +134,65 @@ std::int64_t Communicator::sum(std::int64_t mine) const {
 
 namespace {
 #if defined(DUSTDEM_HAVE_MPI)
+// Every rank's values concatenated in rank order, on every rank (to_all) or on rank 0.
+// In rounds: in each, every rank sends at most `piece` values, so that one round's counts and
+// offsets stay far below MPI's int limit whatever the ranks hold (the rounds are the same on
+// every rank: they follow from the all-gathered counts).
 template <class T>
-std::vector<T> gather_all(const std::vector<T>& mine, MPI_Datatype type, int size, std::int64_t& sent) {
-  const int n = static_cast<int>(mine.size());
-  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size), 0);
-  MPI_Allgather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, MPI_COMM_WORLD);
-  for (int r = 1; r < size; ++r) offsets[static_cast<std::size_t>(r)] = offsets[static_cast<std::size_t>(r - 1)] + counts[static_cast<std::size_t>(r - 1)];
-  std::vector<T> all(static_cast<std::size_t>(offsets.back() + counts.back()));
-  MPI_Allgatherv(mine.data(), n, type, all.data(), counts.data(), offsets.data(), type, MPI_COMM_WORLD);
-  sent += static_cast<std::int64_t>(mine.size() * sizeof(T)) * (size - 1);
+std::vector<T> gather_in_rounds(const std::vector<T>& mine, MPI_Datatype type, bool to_all, int rank, int size,
+                                std::size_t message_bytes, std::int64_t& sent) {
+  const auto R = static_cast<std::size_t>(size);
+  const std::int64_t n = static_cast<std::int64_t>(mine.size());
+  std::vector<std::int64_t> counts(R);
+  MPI_Allgather(&n, 1, MPI_INT64_T, counts.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
+  std::vector<std::size_t> offsets(R + 1, 0);
+  for (std::size_t r = 0; r < R; ++r) offsets[r + 1] = offsets[r] + static_cast<std::size_t>(counts[r]);
+  const std::size_t piece = std::max<std::size_t>(1, message_bytes / sizeof(T) / R);
+  const std::size_t rounds = pieces(static_cast<std::size_t>(*std::max_element(counts.begin(), counts.end())), piece);
+  const bool receives = to_all || rank == 0;
+  std::vector<T> all(receives ? offsets[R] : 0);
+  std::vector<T> round;
+  std::vector<int> round_counts(R), round_offsets(R);
+  for (std::size_t k = 0; k < rounds; ++k) {
+    int total = 0;
+    for (std::size_t r = 0; r < R; ++r) {
+      const auto n_r = static_cast<std::size_t>(counts[r]);
+      round_counts[r] = static_cast<int>(piece_begin(n_r, piece, k + 1) - piece_begin(n_r, piece, k));
+      round_offsets[r] = total;
+      total += round_counts[r];
+    }
+    if (receives) round.resize(static_cast<std::size_t>(total));
+    const T* send = mine.data() + piece_begin(mine.size(), piece, k);
+    const int n_send = round_counts[static_cast<std::size_t>(rank)];
+    if (to_all)
+      MPI_Allgatherv(send, n_send, type, round.data(), round_counts.data(), round_offsets.data(), type, MPI_COMM_WORLD);
+    else
+      MPI_Gatherv(send, n_send, type, round.data(), round_counts.data(), round_offsets.data(), type, 0, MPI_COMM_WORLD);
+    if (receives)
+      for (std::size_t r = 0; r < R; ++r)
+        std::copy_n(round.begin() + round_offsets[r], round_counts[r],
+                    all.begin() + static_cast<std::ptrdiff_t>(offsets[r] + piece_begin(static_cast<std::size_t>(counts[r]), piece, k)));
+  }
+  if (to_all) sent += static_cast<std::int64_t>(mine.size() * sizeof(T)) * (size - 1);
+  else if (rank != 0) sent += static_cast<std::int64_t>(mine.size() * sizeof(T));
   return all;
 }
-template <class T>
-std::vector<T> gather_root(const std::vector<T>& mine, MPI_Datatype type, int rank, int size, std::int64_t& sent) {
-  const int n = static_cast<int>(mine.size());
-  std::vector<int> counts(static_cast<std::size_t>(size)), offsets(static_cast<std::size_t>(size), 0);
-  MPI_Gather(&n, 1, MPI_INT, counts.data(), 1, MPI_INT, 0, MPI_COMM_WORLD);
-  std::vector<T> all;
-  if (rank == 0) {
-    for (int r = 1; r < size; ++r) offsets[static_cast<std::size_t>(r)] = offsets[static_cast<std::size_t>(r - 1)] + counts[static_cast<std::size_t>(r - 1)];
-    all.resize(static_cast<std::size_t>(offsets.back() + counts.back()));
+
+// Point to point, `n` bytes in pieces of at most `message_bytes` (messages between one pair
+// with one tag arrive in the order sent). The requests are appended to `requests`.
+void post_send(const char* data, std::size_t n, int to, std::size_t message_bytes, std::vector<MPI_Request>& requests) {
+  for (std::size_t k = 0; k < pieces(n, message_bytes); ++k) {
+    const std::size_t b = piece_begin(n, message_bytes, k), e = piece_begin(n, message_bytes, k + 1);
+    requests.emplace_back();
+    MPI_Isend(data + b, static_cast<int>(e - b), MPI_BYTE, to, 7, MPI_COMM_WORLD, &requests.back());
   }
-  MPI_Gatherv(mine.data(), n, type, all.data(), counts.data(), offsets.data(), type, 0, MPI_COMM_WORLD);
-  if (rank != 0) sent += static_cast<std::int64_t>(mine.size() * sizeof(T));
-  return all;
+}
+void post_receive(char* data, std::size_t n, int from, std::size_t message_bytes, std::vector<MPI_Request>& requests) {
+  for (std::size_t k = 0; k < pieces(n, message_bytes); ++k) {
+    const std::size_t b = piece_begin(n, message_bytes, k), e = piece_begin(n, message_bytes, k + 1);
+    requests.emplace_back();
+    MPI_Irecv(data + b, static_cast<int>(e - b), MPI_BYTE, from, 7, MPI_COMM_WORLD, &requests.back());
+  }
 }
 #endif
 }  // namespace
@@ -149,28 +208,28 @@ std::vector<double> Communicator::sum_in_rank_order(const std::vector<double>& m
 std::vector<double> Communicator::gather_to_0(const std::vector<double>& mine) const {
   DUSTDEM_MPI_OR(mine)
 #if defined(DUSTDEM_HAVE_MPI)
-  return gather_root(mine, MPI_DOUBLE, rank_, size_, bytes_sent_);
+  return gather_in_rounds(mine, MPI_DOUBLE, false, rank_, size_, message_bytes_, bytes_sent_);
 #endif
 }
 
 std::vector<std::int64_t> Communicator::gather_to_0(const std::vector<std::int64_t>& mine) const {
   DUSTDEM_MPI_OR(mine)
 #if defined(DUSTDEM_HAVE_MPI)
-  return gather_root(mine, MPI_INT64_T, rank_, size_, bytes_sent_);
+  return gather_in_rounds(mine, MPI_INT64_T, false, rank_, size_, message_bytes_, bytes_sent_);
 #endif
 }
 
 std::vector<double> Communicator::all_gather(const std::vector<double>& mine) const {
   DUSTDEM_MPI_OR(mine)
 #if defined(DUSTDEM_HAVE_MPI)
-  return gather_all(mine, MPI_DOUBLE, size_, bytes_sent_);
+  return gather_in_rounds(mine, MPI_DOUBLE, true, rank_, size_, message_bytes_, bytes_sent_);
 #endif
 }
 
 std::vector<std::int64_t> Communicator::all_gather(const std::vector<std::int64_t>& mine) const {
   DUSTDEM_MPI_OR(mine)
 #if defined(DUSTDEM_HAVE_MPI)
-  return gather_all(mine, MPI_INT64_T, size_, bytes_sent_);
+  return gather_in_rounds(mine, MPI_INT64_T, true, rank_, size_, message_bytes_, bytes_sent_);
 #endif
 }
 
@@ -178,23 +237,24 @@ std::vector<std::vector<char>> Communicator::all_to_all(const std::vector<std::v
   if (static_cast<int>(send.size()) != size_) throw std::logic_error("all_to_all: one buffer per rank");
   DUSTDEM_MPI_OR(send)
 #if defined(DUSTDEM_HAVE_MPI)
-  std::vector<int> scount(static_cast<std::size_t>(size_)), rcount(scount), soff(scount), roff(scount);
-  for (int r = 0; r < size_; ++r) scount[static_cast<std::size_t>(r)] = static_cast<int>(send[static_cast<std::size_t>(r)].size());
-  MPI_Alltoall(scount.data(), 1, MPI_INT, rcount.data(), 1, MPI_INT, MPI_COMM_WORLD);
-  std::vector<char> sbuf, rbuf;
-  for (int r = 0; r < size_; ++r) {
-    soff[static_cast<std::size_t>(r)] = static_cast<int>(sbuf.size());
-    sbuf.insert(sbuf.end(), send[static_cast<std::size_t>(r)].begin(), send[static_cast<std::size_t>(r)].end());
-    if (r != rank_) bytes_sent_ += scount[static_cast<std::size_t>(r)];
+  const auto R = static_cast<std::size_t>(size_), me = static_cast<std::size_t>(rank_);
+  std::vector<std::int64_t> scount(R), rcount(R);
+  for (std::size_t r = 0; r < R; ++r) scount[r] = static_cast<std::int64_t>(send[r].size());
+  MPI_Alltoall(scount.data(), 1, MPI_INT64_T, rcount.data(), 1, MPI_INT64_T, MPI_COMM_WORLD);
+  std::vector<std::vector<char>> recv(R);
+  std::vector<MPI_Request> requests;
+  for (std::size_t r = 0; r < R; ++r) {
+    if (r == me) continue;
+    recv[r].resize(static_cast<std::size_t>(rcount[r]));
+    post_receive(recv[r].data(), recv[r].size(), static_cast<int>(r), message_bytes_, requests);
   }
-  int total = 0;
-  for (int r = 0; r < size_; ++r) { roff[static_cast<std::size_t>(r)] = total; total += rcount[static_cast<std::size_t>(r)]; }
-  rbuf.resize(static_cast<std::size_t>(total));
-  MPI_Alltoallv(sbuf.data(), scount.data(), soff.data(), MPI_CHAR, rbuf.data(), rcount.data(), roff.data(), MPI_CHAR, MPI_COMM_WORLD);
-  std::vector<std::vector<char>> recv(static_cast<std::size_t>(size_));
-  for (int r = 0; r < size_; ++r)
-    recv[static_cast<std::size_t>(r)].assign(rbuf.begin() + roff[static_cast<std::size_t>(r)],
-                                             rbuf.begin() + roff[static_cast<std::size_t>(r)] + rcount[static_cast<std::size_t>(r)]);
+  for (std::size_t r = 0; r < R; ++r) {
+    if (r == me) continue;
+    post_send(send[r].data(), send[r].size(), static_cast<int>(r), message_bytes_, requests);
+    bytes_sent_ += scount[r];
+  }
+  recv[me] = send[me];
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
   return recv;
 #endif
 }
@@ -204,14 +264,14 @@ void Communicator::exchange([[maybe_unused]] const std::vector<int>& partners, [
   if (!mpi_) return;
 #if defined(DUSTDEM_HAVE_MPI)
   const Timer timer{seconds_};
-  std::vector<MPI_Request> req(2 * partners.size());
+  std::vector<MPI_Request> requests;
   for (std::size_t k = 0; k < partners.size(); ++k)
-    MPI_Irecv(recv[k].data(), static_cast<int>(recv[k].size()), MPI_DOUBLE, partners[k], 7, MPI_COMM_WORLD, &req[k]);
+    post_receive(reinterpret_cast<char*>(recv[k].data()), recv[k].size() * sizeof(double), partners[k], message_bytes_, requests);
   for (std::size_t k = 0; k < partners.size(); ++k) {
-    MPI_Isend(send[k].data(), static_cast<int>(send[k].size()), MPI_DOUBLE, partners[k], 7, MPI_COMM_WORLD, &req[partners.size() + k]);
+    post_send(reinterpret_cast<const char*>(send[k].data()), send[k].size() * sizeof(double), partners[k], message_bytes_, requests);
     bytes_sent_ += static_cast<std::int64_t>(send[k].size() * sizeof(double));
   }
-  MPI_Waitall(static_cast<int>(req.size()), req.data(), MPI_STATUSES_IGNORE);
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
 #endif
 }
 
@@ -221,7 +281,11 @@ std::string Communicator::broadcast_from_0(const std::string& text) const {
   long long n = rank_ == 0 ? static_cast<long long>(text.size()) : 0;
   MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
   std::string out = rank_ == 0 ? text : std::string(static_cast<std::size_t>(n), '\0');
-  MPI_Bcast(out.data(), static_cast<int>(n), MPI_CHAR, 0, MPI_COMM_WORLD);
+  const auto length = static_cast<std::size_t>(n);
+  for (std::size_t k = 0; k < pieces(length, message_bytes_); ++k) {
+    const std::size_t b = piece_begin(length, message_bytes_, k), e = piece_begin(length, message_bytes_, k + 1);
+    MPI_Bcast(out.data() + b, static_cast<int>(e - b), MPI_CHAR, 0, MPI_COMM_WORLD);
+  }
   if (rank_ == 0) bytes_sent_ += n * (size_ - 1);
   return out;
 #endif

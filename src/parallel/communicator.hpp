@@ -5,6 +5,7 @@
 //
 // MPI is initialised only when the process was started by mpirun (its environment says so):
 // a plain `dustdem …` never pays MPI's start-up (0.6 s here) and never needs an MPI runtime.
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -47,6 +48,12 @@ class Communicator {
   // Rank 0's text on every rank (the others pass anything).
   std::string broadcast_from_0(const std::string& text) const;
 
+  // The largest message handed to MPI at once, in bytes. MPI counts are int: one message, or
+  // the offsets of one collective, past 2^31 elements would overflow (a 2^24-particle
+  // checkpoint gathered to rank 0 is 2.7 GB of particle records), so larger transfers go in
+  // pieces (the environment variable DUSTDEM_MPI_MESSAGE_BYTES sets a smaller piece).
+  static constexpr std::size_t kMaxMessageBytes = std::size_t{1} << 30;
+
   // Bytes this rank has sent (for the scaling benchmarks).
   std::int64_t bytes_sent() const { return bytes_sent_; }
   double seconds_in_communication() const { return seconds_; }
@@ -55,6 +62,7 @@ class Communicator {
   Communicator() = default;
   int rank_ = 0, size_ = 1;
   bool mpi_ = false;
+  std::size_t message_bytes_ = kMaxMessageBytes;
   mutable std::int64_t bytes_sent_ = 0;
   mutable double seconds_ = 0;
 };

@@ -22,6 +22,15 @@ if [ $rc -eq 124 ]; then fail "bad input on rank 1: the ranks hung (timeout)"; f
 if ! grep -q "rank 1 of 2: .*cut.h5" "$work/out"; then fail "no message naming rank 1 and the file: $(head -5 "$work/out")"; fi
 [ $rc -ne 0 ] && [ $rc -ne 124 ] && echo "ok bad input on one rank: exit $rc, $(grep -o 'rank 1 of 2: .*' "$work/out" | head -1)"
 
+# A bad message size in the environment: one message naming the variable and its value.
+rc=0
+DUSTDEM_MPI_MESSAGE_BYTES=4k timeout 60 "$mpirun" --oversubscribe -np 2 "$dustdem" bench "$work/good.h5" --steps 10 --threads 1 \
+  > "$work/out1" 2>&1 || rc=$?
+if [ $rc -eq 0 ] || [ $rc -eq 124 ]; then fail "DUSTDEM_MPI_MESSAGE_BYTES=4k: exit $rc"; fi
+grep -q "DUSTDEM_MPI_MESSAGE_BYTES = '4k': expected a whole number of bytes" "$work/out1" ||
+  fail "DUSTDEM_MPI_MESSAGE_BYTES=4k: no message naming it: $(head -3 "$work/out1")"
+[ $rc -ne 0 ] && [ $rc -ne 124 ] && echo "ok a bad DUSTDEM_MPI_MESSAGE_BYTES: exit $rc, $(grep -o "DUSTDEM_MPI_MESSAGE_BYTES = .*" "$work/out1" | head -1)"
+
 rc=0
 ( timeout 120 "$mpirun" --oversubscribe -np 2 "$dustdem" bench "$work/good.h5" --steps 100000000 --threads 1 > "$work/out2" 2>&1 ) &
 runner=$!

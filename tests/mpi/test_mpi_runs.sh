@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Production runs on several ranks give the single process's run (2^10 BCCA, C_v = 2e-4,
 # k_n = 0.01, 2×10⁴ steps): (0) compress on 4 ranks; (1) compress on 3 ranks to step 10⁴,
-# resume on 2 ranks to 2×10⁴;
+# resume on 2 ranks to 2×10⁴ with every transfer in 4 KiB pieces;
 # (2) compress on 2 ranks, SIGTERM to mpirun (as a batch system sends it) → exit 0 with one
 # checkpoint, then resume as one process to 4×10⁴ (the one-process run is resumed there too). Each must end in bitwise the state of the
 # uninterrupted one-process run (particles by id, contacts by id pair, every field) with time
@@ -31,7 +31,10 @@ else fail "4 ranks: $(cat cmp0.out)"; fi
 timeout 600 "$mpirun" --oversubscribe -np 3 "$dustdem" compress agg.h5 -o three "${opts[@]}" --max-steps 10000 > three.out 2>&1 ||
   fail "compress on 3 ranks: $(tail -3 three.out)"
 grep -q "on 3 ranks" three/run.log || fail "run.log does not say 3 ranks"
-timeout 600 "$mpirun" --oversubscribe -np 2 "$dustdem" resume three --max-steps 20000 --threads 1 > three_resume.out 2>&1 ||
+# The resume moves everything in pieces of at most 4 KiB (DUSTDEM_MPI_MESSAGE_BYTES): the
+# checkpoint scattered from rank 0, the ghosts, and the checkpoints gathered to rank 0 in rounds.
+DUSTDEM_MPI_MESSAGE_BYTES=4096 timeout 600 "$mpirun" --oversubscribe -np 2 "$dustdem" resume three --max-steps 20000 --threads 1 \
+  > three_resume.out 2>&1 ||
   fail "resume on 2 ranks: $(tail -3 three_resume.out)"
 grep -q "resuming .* on 2 ranks" three/run.log || fail "run.log does not show the resume on 2 ranks"
 if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_20000.h5 three/checkpoints/ckpt_20000.h5 one/timeseries.csv \
