@@ -1,11 +1,14 @@
 // The brick decomposition as pure functions (no MPI needed): the processor grid for any rank
 // count, quantile cuts that balance a clustered (fractal-like) particle set, owners and the
-// periodic distance to a brick against brute force.
+// periodic distance to a brick against brute force, and the cuts found from points spread
+// over ranks (threads standing in for them) against the cuts from all points in one place.
 #include <doctest/doctest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <barrier>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "parallel/decomposition.hpp"
@@ -74,5 +77,60 @@ TEST_CASE("quantile cuts balance a clustered set; owner and distance agree with 
         CHECK(d.distance2(r, px, py, pz, 2.0) == doctest::Approx(4.0 * best).epsilon(1e-12));
       }
     }
+  }
+}
+
+TEST_CASE("the cuts from points spread over ranks are the cuts from all points in one place") {
+  // R ranks as R threads of this process, each holding an uneven share of the points (one
+  // holds none); their sums over ranks meet at a barrier. Every rank must find bitwise the
+  // cuts the one-process call finds from all points.
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0, 1);
+  std::normal_distribution<double> clump(0, 0.03);
+  std::vector<double> sx, sy, sz;
+  for (int k = 0; k < 6000; ++k) {
+    const auto wrap = [](double s) { return s - std::floor(s); };
+    const double c = k % 3 == 0 ? 0.2 : 0.7;
+    sx.push_back(wrap(c + clump(rng)));
+    sy.push_back(wrap(0.5 + clump(rng)));
+    sz.push_back(k % 7 == 0 ? 0.25 : wrap(c + clump(rng)));  // repeated values too
+  }
+  for (int ranks : {2, 3, 5, 8}) {
+    const ProcessorGrid grid = processor_grid(ranks);
+    const Decomposition one = Decomposition::balanced(grid, sx, sy, sz);
+    std::vector<std::vector<std::int64_t>> posted(static_cast<std::size_t>(ranks));
+    std::barrier meet(ranks);
+    std::vector<Decomposition> found(static_cast<std::size_t>(ranks));
+    std::vector<std::thread> threads;
+    for (int r = 0; r < ranks; ++r)
+      threads.emplace_back([&, r] {
+        std::vector<double> x, y, z;  // rank r: the points k with k mod (R + 1) = r, rank 0 also R's
+        for (std::size_t k = 0; k < sx.size(); ++k) {
+          const auto share = static_cast<int>(k % static_cast<std::size_t>(ranks + 1));
+          if (share == r || (r == 0 && share == ranks)) { x.push_back(sx[k]); y.push_back(sy[k]); z.push_back(sz[k]); }
+        }
+        if (r == ranks - 1) x.clear(), y.clear(), z.clear();  // a rank with no particles
+        found[static_cast<std::size_t>(r)] = Decomposition::balanced(grid, x, y, z, [&](const std::vector<std::int64_t>& mine) {
+          posted[static_cast<std::size_t>(r)] = mine;
+          meet.arrive_and_wait();
+          std::vector<std::int64_t> total(mine.size(), 0);
+          for (const auto& v : posted)
+            for (std::size_t j = 0; j < total.size(); ++j) total[j] += v[j];
+          meet.arrive_and_wait();
+          return total;
+        });
+      });
+    for (auto& t : threads) t.join();
+    // The points left on the ranks (the last rank's share was dropped): the one-process cuts of those.
+    std::vector<double> kx, ky, kz;
+    for (std::size_t k = 0; k < sx.size(); ++k)
+      if (static_cast<int>(k % static_cast<std::size_t>(ranks + 1)) != ranks - 1) { kx.push_back(sx[k]); ky.push_back(sy[k]); kz.push_back(sz[k]); }
+    const Decomposition kept = Decomposition::balanced(grid, kx, ky, kz);
+    INFO("ranks " << ranks);
+    for (int r = 0; r < ranks; ++r) CHECK(found[static_cast<std::size_t>(r)] == kept);
+    CHECK(!(one == kept));  // the dropped share changes the cuts: the comparison can tell
+    std::vector<long long> count(static_cast<std::size_t>(ranks), 0);
+    for (std::size_t k = 0; k < kx.size(); ++k) ++count[static_cast<std::size_t>(kept.owner(kx[k], ky[k], kz[k]))];
+    CHECK(imbalance(count) < 1.02);
   }
 }

@@ -30,7 +30,7 @@ def ghosts_per_own(n):
     return G_REF * (n / N_REF) ** (-BETA)
 
 
-def step_time(N, P, histogram_cuts=True, dense=False):
+def step_time(N, P, bisected_cuts=True, dense=False):
     n = N / P
     g = ghosts_per_own(n)
     cp = C_P * (C_P_DENSE if dense else 1.0)
@@ -40,22 +40,25 @@ def step_time(N, P, histogram_cuts=True, dense=False):
     # Migration: a few per cent of the own particles change rank per rebuild (measured ~1/1000
     # of the particles per rebuild at C_v = 2e-4 on 2^10); say 5 % of n, to up to 26 partners.
     migrate = min(PARTNERS, P - 1) * LATENCY + 0.05 * n * BYTES_PARTICLE / BANDWIDTH
-    # The cuts: gathering every particle's coordinates (today) costs 24 N bytes per rank; a
-    # histogram of 4096 bins per axis and level (the planned change) 3 x 4096 x 8 bytes.
-    cuts = (24 * N / BANDWIDTH + LATENCY_COLL * math.log2(max(P, 2))) if not histogram_cuts else (
-        3 * 3 * 4096 * 8 / BANDWIDTH + 3 * LATENCY_COLL * math.log2(max(P, 2)))
+    # The cuts. Bisected (since 0.5.1): 3 levels x ~25 rounds, each a sum over the ranks of one
+    # count per cut of the level (at most P int64) and a binary search per cut on the rank's
+    # own coordinates (~2 ns for the many groups where it holds none). Gathered (0.5.0): every
+    # rank received every particle's scaled coordinates, 24 N bytes.
+    rounds = 75  # measured: 51-76 sums in all for BCCA 2^14-2^18 on 8-512 ranks
+    cuts = rounds * (LATENCY_COLL * math.log2(max(P, 2)) + 8 * P / BANDWIDTH + 2e-9 * P) if bisected_cuts else (
+        24 * N / BANDWIDTH + LATENCY_COLL * math.log2(max(P, 2)))
     return compute + ghost + reduce + (migrate + cuts) / K_REBUILD, compute, g
 
 
 def main():
     print(f"{'N':>9} {'P':>5} {'own/rank':>9} {'ghosts/own':>10} {'t_step [us]':>11} {'particle-steps/s':>16} {'efficiency':>10}"
-          f" {'gather cuts: eff.':>17}")
+          f" {'gathered cuts: eff.':>19}")
     for N in (2 ** 20, 2 ** 24):
         for P in (1, 64, 256, 1024, 4096):
             t, compute, g = step_time(N, P) if P > 1 else (C_P * N, C_P * N, 0.0)
-            t_gather = step_time(N, P, histogram_cuts=False)[0] if P > 1 else t
+            t_gather = step_time(N, P, bisected_cuts=False)[0] if P > 1 else t
             ideal = C_P * N / P
-            print(f"{N:>9} {P:>5} {N // P:>9} {g:>10.3f} {1e6 * t:>11.1f} {N / t:>16.3g} {ideal / t:>10.2f} {ideal / t_gather:>17.2f}")
+            print(f"{N:>9} {P:>5} {N // P:>9} {g:>10.3f} {1e6 * t:>11.1f} {N / t:>16.3g} {ideal / t:>10.2f} {ideal / t_gather:>19.2f}")
     days = lambda N, P: 1e14 * (N / 2 ** 20) / (N / step_time(N, P)[0]) / 86400
     print(f"a 2^20 compression at the paper's rate (1e14 particle-steps): {days(2**20, 64):.1f} days on 64 cores, "
           f"{days(2**20, 1024):.2f} days on 1024")

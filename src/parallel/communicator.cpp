@@ -132,6 +132,19 @@ std::int64_t Communicator::sum(std::int64_t mine) const {
 #endif
 }
 
+std::vector<std::int64_t> Communicator::sum(const std::vector<std::int64_t>& mine) const {
+  DUSTDEM_MPI_OR(mine)
+#if defined(DUSTDEM_HAVE_MPI)
+  std::vector<std::int64_t> out(mine.size());
+  const std::size_t piece = message_bytes_ / sizeof(std::int64_t);
+  for (std::size_t k = 0; k < pieces(mine.size(), piece); ++k) {
+    const std::size_t b = piece_begin(mine.size(), piece, k), e = piece_begin(mine.size(), piece, k + 1);
+    MPI_Allreduce(mine.data() + b, out.data() + b, static_cast<int>(e - b), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
+  }
+  return out;
+#endif
+}
+
 namespace {
 #if defined(DUSTDEM_HAVE_MPI)
 // Every rank's values concatenated in rank order, on every rank (to_all) or on rank 0.

@@ -29,6 +29,8 @@ class Communicator {
   double max(double mine) const;
   double sum(double mine) const;  // rank order: deterministic for a given rank count
   std::int64_t sum(std::int64_t mine) const;
+  // Element by element over the ranks (integers: exact in any order).
+  std::vector<std::int64_t> sum(const std::vector<std::int64_t>& mine) const;
   // Element by element, the sum over the ranks taken in rank order (deterministic for a
   // given rank count; every rank gets it).
   std::vector<double> sum_in_rank_order(const std::vector<double>& mine) const;

@@ -25,21 +25,58 @@ ProcessorGrid processor_grid(int ranks) {
 
 namespace {
 
-// n parts of `values` at their quantiles: cuts[0] = 0, cuts[n] = 1, cut k midway between the
-// neighbouring order statistics (equal parts where there are no particles).
-std::vector<double> quantile_cuts(std::vector<double> values, int n) {
-  std::vector<double> cuts(static_cast<std::size_t>(n) + 1);
-  cuts.front() = 0.0;
-  cuts.back() = 1.0;
-  std::sort(values.begin(), values.end());
-  const auto m = static_cast<std::int64_t>(values.size());
-  for (int k = 1; k < n; ++k) {
-    if (m < 2) { cuts[static_cast<std::size_t>(k)] = static_cast<double>(k) / n; continue; }
-    const std::int64_t i = std::clamp<std::int64_t>(k * m / n, 1, m - 1);
-    cuts[static_cast<std::size_t>(k)] = 0.5 * (values[static_cast<std::size_t>(i - 1)] + values[static_cast<std::size_t>(i)]);
+// n parts of each group of values (group g: this rank's values, sorted): cuts[g][0] = 0,
+// cuts[g][n] = 1, and cut k with i = clamp(k m_g / n, 1, m_g − 1) of the group's m_g values
+// (over all ranks) below it, found by bisection on [0, 1) with one sum over the ranks per
+// round for all cuts at once. Where repeated values allow no cut with exactly i below, the
+// bisection ends on the smallest double above them. Equal parts where a group has fewer
+// than 2 values.
+std::vector<std::vector<double>> quantile_cuts(const std::vector<std::vector<double>>& groups, int n,
+                                               const Decomposition::SumOverRanks& sum) {
+  const std::size_t G = groups.size(), K = static_cast<std::size_t>(n);
+  std::vector<std::int64_t> local(G);
+  for (std::size_t g = 0; g < G; ++g) local[g] = static_cast<std::int64_t>(groups[g].size());
+  const std::vector<std::int64_t> m = sum(local);
+  std::vector<std::vector<double>> cuts(G, std::vector<double>(K + 1));
+  // One query per inner cut: its target count and bracket [lo, hi).
+  struct Query {
+    std::int64_t target;
+    double lo = 0, hi = 1;
+    bool done = false;
+  };
+  std::vector<Query> q(G * (K - 1));
+  for (std::size_t g = 0; g < G; ++g) {
+    cuts[g].front() = 0.0;
+    cuts[g].back() = 1.0;
+    for (std::size_t k = 1; k < K; ++k) {
+      auto& qq = q[g * (K - 1) + k - 1];
+      qq.target = std::clamp<std::int64_t>(static_cast<std::int64_t>(k) * m[g] / n, 1, std::max<std::int64_t>(1, m[g] - 1));
+      if (m[g] < 2) { qq.done = true; qq.hi = static_cast<double>(k) / n; }
+    }
   }
-  for (int k = 1; k <= n; ++k)  // monotone, even for repeated values
-    cuts[static_cast<std::size_t>(k)] = std::max(cuts[static_cast<std::size_t>(k)], cuts[static_cast<std::size_t>(k - 1)]);
+  std::vector<std::int64_t> below(q.size());
+  // Every rank takes the same rounds: the decisions rest on the summed counts alone.
+  for (int round = 0; round < 1100 && !std::all_of(q.begin(), q.end(), [](const Query& x) { return x.done; }); ++round) {
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      const auto& v = groups[j / (K - 1)];
+      const double mid = q[j].done ? q[j].hi : 0.5 * (q[j].lo + q[j].hi);
+      below[j] = std::lower_bound(v.begin(), v.end(), mid) - v.begin();
+    }
+    const std::vector<std::int64_t> total = sum(below);
+    for (std::size_t j = 0; j < q.size(); ++j) {
+      auto& x = q[j];
+      if (x.done) continue;
+      const double mid = 0.5 * (x.lo + x.hi);
+      if (total[j] == x.target) { x.hi = mid; x.done = true; }
+      else if (total[j] < x.target) x.lo = mid;
+      else x.hi = mid;
+      if (!x.done && !(x.lo < 0.5 * (x.lo + x.hi) && 0.5 * (x.lo + x.hi) < x.hi)) x.done = true;  // no double between: hi
+    }
+  }
+  for (std::size_t g = 0; g < G; ++g) {
+    for (std::size_t k = 1; k < K; ++k) cuts[g][k] = q[g * (K - 1) + k - 1].hi;
+    for (std::size_t k = 1; k <= K; ++k) cuts[g][k] = std::max(cuts[g][k], cuts[g][k - 1]);  // monotone
+  }
   return cuts;
 }
 
@@ -59,25 +96,36 @@ double circle_distance(double s, double lo, double hi) {
 }  // namespace
 
 Decomposition Decomposition::balanced(ProcessorGrid grid, const std::vector<double>& sx, const std::vector<double>& sy,
-                                      const std::vector<double>& sz) {
+                                      const std::vector<double>& sz, const SumOverRanks& sum) {
   Decomposition d;
   d.grid_ = grid;
-  d.x_cuts_ = quantile_cuts(sx, grid.nx);
-  std::vector<std::vector<std::size_t>> slab(static_cast<std::size_t>(grid.nx));
-  for (std::size_t k = 0; k < sx.size(); ++k) slab[static_cast<std::size_t>(slot_of(d.x_cuts_, sx[k]))].push_back(k);
-  d.y_cuts_.resize(static_cast<std::size_t>(grid.nx));
-  d.z_cuts_.resize(static_cast<std::size_t>(grid.nx * grid.ny));
-  for (int ix = 0; ix < grid.nx; ++ix) {
-    const auto& members = slab[static_cast<std::size_t>(ix)];
-    std::vector<double> y;
-    for (auto k : members) y.push_back(sy[k]);
-    d.y_cuts_[static_cast<std::size_t>(ix)] = quantile_cuts(y, grid.ny);
-    std::vector<std::vector<double>> column(static_cast<std::size_t>(grid.ny));
-    for (auto k : members) column[static_cast<std::size_t>(slot_of(d.y_cuts_[static_cast<std::size_t>(ix)], sy[k]))].push_back(sz[k]);
-    for (int iy = 0; iy < grid.ny; ++iy)
-      d.z_cuts_[static_cast<std::size_t>(ix * grid.ny + iy)] = quantile_cuts(column[static_cast<std::size_t>(iy)], grid.nz);
+  const auto sorted = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  d.x_cuts_ = quantile_cuts({sorted(sx)}, grid.nx, sum).front();
+  // y within each x slab, z within each (x, y) column; one bisection for all slabs (columns).
+  std::vector<std::vector<double>> slab_y(static_cast<std::size_t>(grid.nx));
+  std::vector<int> slab(sx.size());
+  for (std::size_t k = 0; k < sx.size(); ++k) {
+    slab[k] = slot_of(d.x_cuts_, sx[k]);
+    slab_y[static_cast<std::size_t>(slab[k])].push_back(sy[k]);
   }
+  for (auto& v : slab_y) std::sort(v.begin(), v.end());
+  d.y_cuts_ = quantile_cuts(slab_y, grid.ny, sum);
+  std::vector<std::vector<double>> column_z(static_cast<std::size_t>(grid.nx * grid.ny));
+  for (std::size_t k = 0; k < sx.size(); ++k) {
+    const int iy = slot_of(d.y_cuts_[static_cast<std::size_t>(slab[k])], sy[k]);
+    column_z[static_cast<std::size_t>(slab[k] * grid.ny + iy)].push_back(sz[k]);
+  }
+  for (auto& v : column_z) std::sort(v.begin(), v.end());
+  d.z_cuts_ = quantile_cuts(column_z, grid.nz, sum);
   return d;
+}
+
+Decomposition Decomposition::balanced(ProcessorGrid grid, const std::vector<double>& sx, const std::vector<double>& sy,
+                                      const std::vector<double>& sz) {
+  return balanced(grid, sx, sy, sz, [](const std::vector<std::int64_t>& mine) { return mine; });
 }
 
 int Decomposition::owner(double sx, double sy, double sz) const {

@@ -96,7 +96,8 @@ void DomainDecomposition::redistribute_marked(Particles& p, ContactMap& c, SlotO
   std::vector<double> sx, sy, sz;
   for (std::size_t k = 0; k < p.size(); ++k)
     if (mine[k]) { sx.push_back(scaled(p.x[k], L)); sy.push_back(scaled(p.y[k], L)); sz.push_back(scaled(p.z[k], L)); }
-  decomposition_ = Decomposition::balanced(processor_grid(R), comm_.all_gather(sx), comm_.all_gather(sy), comm_.all_gather(sz));
+  decomposition_ = Decomposition::balanced(processor_grid(R), sx, sy, sz,
+                                           [this](const std::vector<std::int64_t>& counts) { return comm_.sum(counts); });
   std::vector<int> owner(p.size());
   for (std::size_t k = 0; k < p.size(); ++k) owner[k] = decomposition_.owner(scaled(p.x[k], L), scaled(p.y[k], L), scaled(p.z[k], L));
   std::int64_t leaving = 0;
