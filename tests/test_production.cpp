@@ -153,6 +153,40 @@ TEST_CASE("resume refuses a directory without checkpoints and a checkpoint of an
   CHECK(fs::exists(dir + "/other/checkpoints/ckpt_10.h5"));
 }
 
+TEST_CASE("a run stopped before its first checkpoint starts again from config.json on resume") {
+  const auto dir = test_dir("resume_before_first_checkpoint");
+  const std::string agg = make_aggregate(dir, 256, 6);
+  RunConfig straight = small_run(agg, dir + "/straight");
+  straight.max_steps = 700;
+  start_run(straight, false);
+  // What a kill before the first checkpoint leaves: config.json, run.log, the CSVs' headers
+  // (here also rows and a snapshot, which the fresh start must replace), no checkpoint.
+  RunConfig killed = small_run(agg, dir + "/killed");
+  killed.max_steps = 300;
+  killed.cv = 3e-4;  // config.json, not the compress defaults, must say what runs again...
+  start_run(killed, false);
+  fs::remove_all(dir + "/killed/checkpoints");
+  fs::create_directories(dir + "/killed/checkpoints");
+  {  // ... so make it say the straight run's settings
+    RunConfig as_straight = straight;
+    as_straight.run_dir = dir + "/killed";
+    as_straight.max_steps = 300;
+    std::ofstream(dir + "/killed/config.json") << as_straight.to_json();
+  }
+  ResumeOptions more;
+  more.max_steps = 700;
+  const RunOutcome r = resume_run(dir + "/killed", more);
+  CHECK(r.steps == 700);
+  CHECK(slurp(dir + "/killed/run.log").find("no checkpoint yet (the run stopped before its first one): it starts again from step 0") !=
+        std::string::npos);
+  CHECK(same_state(read_checkpoint(dir + "/straight/checkpoints/ckpt_700.h5").engine,
+                   read_checkpoint(dir + "/killed/checkpoints/ckpt_700.h5").engine));
+  CHECK(slurp(dir + "/straight/timeseries.csv") == slurp(dir + "/killed/timeseries.csv"));
+  // A directory with neither checkpoints nor config.json is still refused, and names what is missing.
+  fs::create_directories(dir + "/bare");
+  CHECK_THROWS_WITH_AS(resume_run(dir + "/bare", {}), doctest::Contains("no config.json"), std::runtime_error);
+}
+
 TEST_CASE("snapshots hold the box, particles and every contact; XDMF beside them") {
   const auto dir = test_dir("snapshots");
   const std::string agg = make_aggregate(dir, 256, 6);

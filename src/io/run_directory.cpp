@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -48,6 +49,15 @@ void RunDirectory::create_layout() const {
 
 void RunDirectory::write_config(const std::string& json) const {
   write_atomically(config_path(), true, [&](const std::string& tmp) { write_text_file(tmp, json); });
+}
+
+std::string RunDirectory::read_config() const {
+  if (!fs::exists(config_path())) return {};
+  std::ifstream in(config_path(), std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot be read", config_path()));
+  return text.str();
 }
 
 std::vector<std::string> RunDirectory::checkpoints_newest_first() const {

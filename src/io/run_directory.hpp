@@ -30,6 +30,8 @@ class RunDirectory {
   // Creates the directory with its checkpoints/ and snapshots/ folders.
   void create_layout() const;
   void write_config(const std::string& json) const;  // atomically
+  // config.json's text; empty if the directory has none (throws if it cannot be read).
+  std::string read_config() const;
 
   // ckpt_<step>.h5 files, newest (largest step) first; temporaries and set-aside files skipped.
   std::vector<std::string> checkpoints_newest_first() const;

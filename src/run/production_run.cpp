@@ -206,7 +206,7 @@ class Run {
 
 }  // namespace
 
-RunOutcome start_run(const RunConfig& config, bool force) {
+RunOutcome start_run(const RunConfig& config, bool force, const std::string& note) {
   config.validate();
   const RunDirectory dir(config.run_dir);
   const AggregateFile agg = read_aggregate_file(config.aggregate);
@@ -243,6 +243,7 @@ RunOutcome start_run(const RunConfig& config, bool force) {
   dir.write_config(cfg.to_json());
   RunLog log(dir.log_path());
   return log.record_failure([&] {
+    if (!note.empty()) spdlog::warn("{}", note);
     spdlog::info("dustdem {}: compressing {} ({} monomers, seed {}) into {}{}", cfg.program_version, cfg.aggregate, cfg.n, cfg.seed,
                  cfg.run_dir, comm.distributed() ? fmt::format(" on {} ranks", comm.size()) : std::string());
     const Material& m = sim.config().material;
@@ -304,19 +305,37 @@ RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options,
   return run.loop();
 }
 
+// The run of config.json from step 0 (its outputs, if any, replaced), with the resume's
+// options applied as a resume applies them.
+RunOutcome start_again(const RunDirectory& dir, const ResumeOptions& options) {
+  RunConfig cfg = RunConfig::from_json(dir.read_config(), dir.config_path());
+  cfg.run_dir = dir.path();
+  if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
+  if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
+  if (options.threads >= 0) cfg.threads = options.threads;
+  return start_run(cfg, true, fmt::format("resume {}: no checkpoint yet (the run stopped before its first one): it starts again "
+                                          "from step 0 as {} describes it", dir.path(), dir.config_path()));
+}
+
 }  // namespace
 
 RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) {
   const Communicator& comm = Communicator::world();
+  const RunDirectory dir(run_dir);
   if (comm.rank() != 0) {  // rank 0 holds the lock and picks the checkpoint; this rank reads the one it names
     const std::string used = comm.broadcast_from_0(std::string());
-    if (used.empty()) throw std::runtime_error("rank 0 found no checkpoint to resume from");
+    if (used.empty()) return start_again(dir, options);  // rank 0 found none, but config.json
     return resume_from(run_dir, options, used, read_checkpoint(used));
   }
-  const RunDirectory dir(run_dir);
   if (dir.checkpoints_newest_first().empty()) {
     refuse_if_in_use(run_dir);  // a run that has not checkpointed yet is in use, not "without checkpoints"
-    throw std::runtime_error(fmt::format("{}: no checkpoints to resume from", run_dir));
+    if (dir.read_config().empty())
+      throw std::runtime_error(fmt::format("{}: no checkpoints to resume from, and no config.json: not a run directory", run_dir));
+    // A run stopped (killed, or the machine lost) before its first checkpoint: config.json
+    // says how it was started, so it starts again from step 0 rather than leaving a directory
+    // that neither resume nor compress (without --force) would take.
+    comm.broadcast_from_0(std::string());
+    return start_again(dir, options);
   }
   const RunLock lock = RunLock::for_run(run_dir);
   RunLog log(dir.log_path());  // before the checkpoints are read: a fallback is logged there too

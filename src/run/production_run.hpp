@@ -20,13 +20,14 @@ struct RunOutcome {
 
 // New run: refuses a RUN_DIR that holds results unless force, and one that another dustdem
 // process works in (RunDirInUse, io/run_lock.hpp). Validates before any step.
-RunOutcome start_run(const RunConfig& config, bool force);
+RunOutcome start_run(const RunConfig& config, bool force, const std::string& note = {});  // note: logged first
 struct ResumeOptions {
   std::optional<double> phi_stop;  // given: new φ_stop (validated like compress's)
   std::int64_t max_steps = -1;  // ≥ 0: new step limit (0: none)
   int threads = -1;             // ≥ 0: new thread count
 };
-// Continue from the newest valid checkpoint in run_dir.
+// Continue from the newest valid checkpoint in run_dir. A run directory with config.json but no
+// checkpoint yet (stopped before its first) starts again from step 0 as config.json says.
 RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options);
 
 }  // namespace dustdem
