@@ -153,28 +153,37 @@ TEST_CASE("resume refuses a directory without checkpoints and a checkpoint of an
   CHECK(fs::exists(dir + "/other/checkpoints/ckpt_10.h5"));
 }
 
-TEST_CASE("a run stopped before its first checkpoint starts again from config.json on resume") {
+namespace {
+// What a kill before the first checkpoint leaves of a run made by start_run: config.json,
+// the CSVs (rows that the new start writes again), run.log's first two lines; checkpoints/
+// and snapshots/ empty.
+void strip_to_a_kill_before_the_first_checkpoint(const std::string& run) {
+  for (const char* sub : {"/checkpoints", "/snapshots"}) {
+    fs::remove_all(run + sub);
+    fs::create_directories(run + sub);
+  }
+  fs::remove(run + "/run.xdmf");
+  std::istringstream log(slurp(run + "/run.log"));
+  std::string first, second;
+  std::getline(log, first);
+  std::getline(log, second);
+  std::ofstream(run + "/run.log") << first << "\n" << second << "\n";
+}
+}  // namespace
+
+TEST_CASE("a run stopped before its first checkpoint starts again from config.json on resume; one that got further is refused") {
   const auto dir = test_dir("resume_before_first_checkpoint");
   const std::string agg = make_aggregate(dir, 256, 6);
   RunConfig straight = small_run(agg, dir + "/straight");
   straight.max_steps = 700;
   start_run(straight, false);
-  // What a kill before the first checkpoint leaves: config.json, run.log, the CSVs' headers
-  // (here also rows and a snapshot, which the fresh start must replace), no checkpoint.
   RunConfig killed = small_run(agg, dir + "/killed");
   killed.max_steps = 300;
-  killed.cv = 3e-4;  // config.json, not the compress defaults, must say what runs again...
   start_run(killed, false);
-  fs::remove_all(dir + "/killed/checkpoints");
-  fs::create_directories(dir + "/killed/checkpoints");
-  {  // ... so make it say the straight run's settings
-    RunConfig as_straight = straight;
-    as_straight.run_dir = dir + "/killed";
-    as_straight.max_steps = 300;
-    std::ofstream(dir + "/killed/config.json") << as_straight.to_json();
-  }
+  strip_to_a_kill_before_the_first_checkpoint(dir + "/killed");
   ResumeOptions more;
   more.max_steps = 700;
+  more.program_version = "test-again";
   const RunOutcome r = resume_run(dir + "/killed", more);
   CHECK(r.steps == 700);
   CHECK(slurp(dir + "/killed/run.log").find("no checkpoint yet (the run stopped before its first one): it starts again from step 0") !=
@@ -182,7 +191,50 @@ TEST_CASE("a run stopped before its first checkpoint starts again from config.js
   CHECK(same_state(read_checkpoint(dir + "/straight/checkpoints/ckpt_700.h5").engine,
                    read_checkpoint(dir + "/killed/checkpoints/ckpt_700.h5").engine));
   CHECK(slurp(dir + "/straight/timeseries.csv") == slurp(dir + "/killed/timeseries.csv"));
-  // A directory with neither checkpoints nor config.json is still refused, and names what is missing.
+  CHECK(RunConfig::from_json(slurp(dir + "/killed/config.json"), "config.json").program_version == "test-again");
+
+  // Got further than its start: refused, and every file is left where it was.
+  const auto refused = [&](const std::string& run, const std::string& why) {
+    const std::string series = slurp(run + "/timeseries.csv");
+    CHECK_THROWS_WITH_AS(resume_run(run, more), doctest::Contains(why.c_str()), std::runtime_error);
+    CHECK(slurp(run + "/timeseries.csv") == series);
+    CHECK(fs::exists(run + "/config.json"));
+  };
+  // (a) every checkpoint set aside as corrupt by an earlier resume
+  RunConfig corrupt = small_run(agg, dir + "/corrupt");
+  corrupt.max_steps = 300;
+  start_run(corrupt, false);
+  fs::rename(dir + "/corrupt/checkpoints/ckpt_300.h5", dir + "/corrupt/checkpoints/ckpt_300.h5.corrupt");
+  refused(dir + "/corrupt", "ckpt_300.h5.corrupt is there");
+  CHECK(fs::exists(dir + "/corrupt/checkpoints/ckpt_300.h5.corrupt"));
+  // (b) checkpoints deleted (to save space) after a stint that ended at its step limit
+  RunConfig pruned = small_run(agg, dir + "/pruned");
+  pruned.max_steps = 300;
+  pruned.snapshot_phi = {};
+  start_run(pruned, false);
+  fs::remove_all(dir + "/pruned/checkpoints");
+  refused(dir + "/pruned", "says \"stopped at the step limit\"");
+  // (c) a snapshot there (a run writes one only with a checkpoint), the log as after a kill
+  RunConfig snapped = small_run(agg, dir + "/snapped");
+  snapped.max_steps = 300;
+  start_run(snapped, false);
+  strip_to_a_kill_before_the_first_checkpoint(dir + "/snapped");
+  std::ofstream(dir + "/snapped/snapshots/phi_0.0100.h5") << "a snapshot";
+  refused(dir + "/snapped", "phi_0.0100.h5 is there");
+  // (d) config.json names an aggregate that is not the run's (regenerated with another seed)
+  RunConfig other = small_run(agg, dir + "/other");
+  other.max_steps = 300;
+  start_run(other, false);
+  strip_to_a_kill_before_the_first_checkpoint(dir + "/other");
+  {
+    RunConfig said = RunConfig::from_json(slurp(dir + "/other/config.json"), "config.json");
+    said.seed += 1;
+    std::ofstream(dir + "/other/config.json") << said.to_json();
+  }
+  const std::string series = slurp(dir + "/other/timeseries.csv");
+  CHECK_THROWS_WITH_AS(resume_run(dir + "/other", more), doctest::Contains("not its aggregate"), std::invalid_argument);
+  CHECK(slurp(dir + "/other/timeseries.csv") == series);
+  // (e) neither checkpoints nor config.json
   fs::create_directories(dir + "/bare");
   CHECK_THROWS_WITH_AS(resume_run(dir + "/bare", {}), doctest::Contains("no config.json"), std::runtime_error);
 }

@@ -21,7 +21,7 @@ LATENCY = 3e-6        # s per point-to-point message (on a node ~1 us, InfiniBan
 LATENCY_COLL = 2e-6   # s per level of a reduction tree
 BANDWIDTH = 1e10      # B/s per rank
 PARTNERS = 26         # bricks around a brick in a 3-D grid
-K_REBUILD = 120       # steps between rebuilds (skin 0.3 r1)
+K_REBUILD = 120       # steps between rebuilds (measured with skin 0.3 r1; the default 0.6 rebuilds less often)
 BYTES_PARTICLE = 160  # id + 19 doubles
 BYTES_GHOST = 104     # 13 doubles
 

@@ -28,6 +28,7 @@ struct BenchOptions {
   double cv = 1e-7;
   bool from_checkpoint = false;
   bool scalar_pass = false;
+  double skin_r1 = 0;  // > 0: this Verlet skin instead of the workload's (the trajectory does not depend on it)
 };
 
 // The workload: an aggregate at the start of compression, or a saved (compressed) state.
@@ -37,6 +38,10 @@ Simulation make_workload(const BenchOptions& o) {
     const RunConfig cfg = RunConfig::from_json(d.config_json, o.input);
     SimulationConfig sc = cfg.simulation();
     sc.scalar_contact_pass = o.scalar_pass;
+    if (o.skin_r1 > 0) {
+      sc.skin_r1 = o.skin_r1;
+      d.engine.drift_bound = 2 * sc.material.r1;  // the saved list is the old skin's: rebuild at the first step
+    }
     return Simulation(sc, std::move(d.engine));
   }
   const AggregateFile file = read_aggregate_file(o.input);
@@ -46,6 +51,7 @@ Simulation make_workload(const BenchOptions& o) {
   cfg.kn = 0.01;
   cfg.dt_tc = 0.1;
   cfg.scalar_contact_pass = o.scalar_pass;
+  if (o.skin_r1 > 0) cfg.skin_r1 = o.skin_r1;
   return Simulation(cfg, file.aggregate.positions, file.aggregate.bonds);
 }
 }  // namespace
@@ -58,6 +64,8 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--steps", o->steps, "timed steps (after 200 warm-up steps)")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", o->threads, "OpenMP threads (0: OpenMP default)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--cv", o->cv, "compression rate C_v")->check(CLI::PositiveNumber);
+  cmd->add_option("--skin", o->skin_r1, "Verlet skin in units of r1 (default: the workload's, 0.3 for an aggregate)")
+      ->check(CLI::Range(1e-3, 1.999));
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->add_flag("--scalar-kernel", o->scalar_pass, "time the scalar reference contact pass instead of the vector one");
   cmd->callback([o] {

@@ -85,6 +85,7 @@ void add_resume_command(CLI::App& app) {
       if (cmd->count(opt) > 0)
         throw std::invalid_argument(fmt::format("resume: {} would change the physics of a resumed run; start a new run with "
                                                 "dustdem compress instead", opt));
+    opts->program_version = kVersion;
     resume_run(*run_dir, *opts);
   });
 }

@@ -28,7 +28,7 @@ struct SimulationConfig {
   double kn = 0.01;            // damping coefficient (MODEL §3)
   double cv = 1e-7;            // compression rate (MODEL §6.1); 0: fixed box
   double box_length = 0;       // initial edge L0 [m]; 0: MODEL §6.5 from the aggregate
-  double skin_r1 = 0.3;        // Verlet skin / r1
+  double skin_r1 = 0.6;        // Verlet skin / r1 (the trajectory does not depend on it; 0.6 was fastest: bench/RESULTS.md)
   int resort_every = -1;       // Morton re-sort: -1 at every rebuild, 0 never, k > 0 every k steps
   bool inelastic = true;       // MODEL §4.5 limits (off only in conservation tests)
   bool springs = true;         // rolling, sliding, twisting springs (off only in normal-force tests)

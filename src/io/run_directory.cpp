@@ -7,7 +7,7 @@
 #include <cerrno>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <iterator>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -51,13 +51,28 @@ void RunDirectory::write_config(const std::string& json) const {
   write_atomically(config_path(), true, [&](const std::string& tmp) { write_text_file(tmp, json); });
 }
 
-std::string RunDirectory::read_config() const {
-  if (!fs::exists(config_path())) return {};
+std::optional<std::string> RunDirectory::read_config() const {
+  if (!fs::exists(config_path())) return std::nullopt;
   std::ifstream in(config_path(), std::ios::binary);
-  std::stringstream text;
-  text << in.rdbuf();
-  if (!in) throw std::runtime_error(fmt::format("{}: cannot be read", config_path()));
-  return text.str();
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot be opened", config_path()));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw std::runtime_error(fmt::format("{}: cannot be read", config_path()));
+  return text;
+}
+
+std::string RunDirectory::signs_of_progress() const {
+  const fs::path dir(path_);
+  for (const char* sub : {"checkpoints", "snapshots"})
+    if (fs::is_directory(dir / sub))
+      for (const auto& e : fs::directory_iterator(dir / sub)) return fmt::format("{} is there", e.path().string());
+  for (const char* name : {"analysis", "analysis.partial", "analysis.old", "run.xdmf"})
+    if (fs::exists(dir / name)) return fmt::format("{} is there", (dir / name).string());
+  // Lines a run writes only after it has checkpointed (a stop, the end, a resume).
+  std::ifstream log(log_path());
+  for (std::string line; std::getline(log, line);)
+    for (const char* mark : {"stopped by signal", "stopped at the step limit", "reached phi_stop", "resuming "})
+      if (line.find(mark) != std::string::npos) return fmt::format("{} says \"{}\"", log_path(), mark);
+  return {};
 }
 
 std::vector<std::string> RunDirectory::checkpoints_newest_first() const {

@@ -4,6 +4,7 @@
 //   RUN_DIR/config.json, timeseries.csv, kinetic_pressure.csv, run.log,
 //   RUN_DIR/checkpoints/ckpt_<step>.h5, RUN_DIR/snapshots/phi_<φ>.h5 (+ .xdmf), RUN_DIR/analysis/
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -30,8 +31,12 @@ class RunDirectory {
   // Creates the directory with its checkpoints/ and snapshots/ folders.
   void create_layout() const;
   void write_config(const std::string& json) const;  // atomically
-  // config.json's text; empty if the directory has none (throws if it cannot be read).
-  std::string read_config() const;
+  // config.json's text; nullopt if the directory has none (throws if it cannot be read).
+  std::optional<std::string> read_config() const;
+  // What shows that a run got past its start — any file in checkpoints/ or snapshots/ (set-aside
+  // and temporary checkpoints too), an analysis, run.log lines written only after a checkpoint
+  // — named in a few words; empty if none (a run stopped before its first checkpoint).
+  std::string signs_of_progress() const;
 
   // ckpt_<step>.h5 files, newest (largest step) first; temporaries and set-aside files skipped.
   std::vector<std::string> checkpoints_newest_first() const;

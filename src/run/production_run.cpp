@@ -206,10 +206,16 @@ class Run {
 
 }  // namespace
 
-RunOutcome start_run(const RunConfig& config, bool force, const std::string& note) {
+namespace {
+
+// start_run, with the run directory's lock taken here or (`held`) already by the caller.
+RunOutcome start_run_locked(const RunConfig& config, bool force, const std::string& note, const RunLock* held) {
   config.validate();
   const RunDirectory dir(config.run_dir);
   const AggregateFile agg = read_aggregate_file(config.aggregate);
+  if (config.n > 0 && (config.n != static_cast<std::int64_t>(agg.aggregate.positions.size()) || config.seed != agg.aggregate.seed))
+    throw std::invalid_argument(fmt::format("{}: holds {} monomers of seed {}, but the run was made from {} of seed {}: not its aggregate",
+                                            config.aggregate, agg.aggregate.positions.size(), agg.aggregate.seed, config.n, config.seed));
   RunConfig cfg = config;
   cfg.n = static_cast<std::int64_t>(agg.aggregate.positions.size());
   cfg.seed = agg.aggregate.seed;
@@ -235,7 +241,8 @@ RunOutcome start_run(const RunConfig& config, bool force, const std::string& not
   }
   // Everything above only read the aggregate: a refused run creates nothing.
   dir.create_root();
-  const RunLock lock = RunLock::for_run(config.run_dir);  // before anything in the directory is looked at or removed
+  std::optional<RunLock> own_lock;  // before anything in the directory is looked at or removed
+  if (!held) own_lock.emplace(RunLock::for_run(config.run_dir));
   if (dir.holds_results() && !force)
     throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
   if (force) dir.clear_results();
@@ -256,6 +263,10 @@ RunOutcome start_run(const RunConfig& config, bool force, const std::string& not
     return run.loop();
   });
 }
+
+}  // namespace
+
+RunOutcome start_run(const RunConfig& config, bool force, const std::string& note) { return start_run_locked(config, force, note, nullptr); }
 
 namespace {
 
@@ -282,13 +293,19 @@ std::pair<std::string, CheckpointData> newest_checkpoint(const RunDirectory& dir
 
 // The run from a checkpoint: on one process, or — under mpirun — on every rank (each reads
 // the checkpoint rank 0 chose; the state is by id, so any rank count resumes it).
-RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options, const std::string& used, CheckpointData data) {
-  const Communicator& comm = Communicator::world();
-  RunConfig cfg = RunConfig::from_json(data.config_json, used);
+// The run's configuration as saved, with what a resume may change.
+RunConfig resumed_config(const std::string& json, const std::string& from, const std::string& run_dir, const ResumeOptions& options) {
+  RunConfig cfg = RunConfig::from_json(json, from);
   cfg.run_dir = run_dir;
   if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
   if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
   if (options.threads >= 0) cfg.threads = options.threads;
+  return cfg;
+}
+
+RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options, const std::string& used, CheckpointData data) {
+  const Communicator& comm = Communicator::world();
+  RunConfig cfg = resumed_config(data.config_json, used, run_dir, options);
   cfg.validate();
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
   Simulation sim(cfg.simulation(), std::move(data.engine));
@@ -305,17 +322,20 @@ RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options,
   return run.loop();
 }
 
-// The run of config.json from step 0 (its outputs, if any, replaced), with the resume's
-// options applied as a resume applies them.
-RunOutcome start_again(const RunDirectory& dir, const ResumeOptions& options) {
-  RunConfig cfg = RunConfig::from_json(dir.read_config(), dir.config_path());
-  cfg.run_dir = dir.path();
-  if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
-  if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
-  if (options.threads >= 0) cfg.threads = options.threads;
-  return start_run(cfg, true, fmt::format("resume {}: no checkpoint yet (the run stopped before its first one): it starts again "
-                                          "from step 0 as {} describes it", dir.path(), dir.config_path()));
+// The run of config.json (`json`) from step 0, its outputs replaced, with the resume's options
+// applied as a resume applies them; rank 0 holds the directory's lock (`held`).
+RunOutcome start_again(const RunDirectory& dir, const std::string& json, const ResumeOptions& options, const RunLock* held) {
+  RunConfig cfg = resumed_config(json, dir.config_path(), dir.path(), options);
+  if (!options.program_version.empty()) cfg.program_version = options.program_version;
+  return start_run_locked(cfg, true,
+                          fmt::format("resume {}: no checkpoint yet (the run stopped before its first one): it starts again from step 0 "
+                                      "as {} describes it", dir.path(), dir.config_path()),
+                          held);
 }
+
+// What rank 0 broadcasts instead of a checkpoint path when the run starts again: a NUL (no
+// path holds one), then config.json's text (read once, on rank 0, before it is rewritten).
+constexpr char kStartAgain = '\0';
 
 }  // namespace
 
@@ -324,18 +344,23 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   const RunDirectory dir(run_dir);
   if (comm.rank() != 0) {  // rank 0 holds the lock and picks the checkpoint; this rank reads the one it names
     const std::string used = comm.broadcast_from_0(std::string());
-    if (used.empty()) return start_again(dir, options);  // rank 0 found none, but config.json
+    if (!used.empty() && used.front() == kStartAgain) return start_again(dir, used.substr(1), options, nullptr);
     return resume_from(run_dir, options, used, read_checkpoint(used));
   }
   if (dir.checkpoints_newest_first().empty()) {
     refuse_if_in_use(run_dir);  // a run that has not checkpointed yet is in use, not "without checkpoints"
-    if (dir.read_config().empty())
-      throw std::runtime_error(fmt::format("{}: no checkpoints to resume from, and no config.json: not a run directory", run_dir));
+    const std::optional<std::string> config = dir.read_config();
+    if (!config) throw std::runtime_error(fmt::format("{}: no checkpoints to resume from, and no config.json: not a run directory", run_dir));
     // A run stopped (killed, or the machine lost) before its first checkpoint: config.json
     // says how it was started, so it starts again from step 0 rather than leaving a directory
-    // that neither resume nor compress (without --force) would take.
-    comm.broadcast_from_0(std::string());
-    return start_again(dir, options);
+    // that neither resume nor compress (without --force) would take — but only if nothing
+    // shows that it got further (then its outputs are not ours to delete).
+    const RunLock lock = RunLock::for_run(run_dir);
+    if (const std::string progress = dir.signs_of_progress(); !progress.empty())
+      throw std::runtime_error(fmt::format("{}: no checkpoint to resume from, yet {}: not started again from step 0, which would "
+                                           "delete it (dustdem compress … --force starts afresh)", run_dir, progress));
+    comm.broadcast_from_0(kStartAgain + *config);
+    return start_again(dir, *config, options, &lock);
   }
   const RunLock lock = RunLock::for_run(run_dir);
   RunLog log(dir.log_path());  // before the checkpoints are read: a fallback is logged there too

@@ -25,9 +25,12 @@ struct ResumeOptions {
   std::optional<double> phi_stop;  // given: new φ_stop (validated like compress's)
   std::int64_t max_steps = -1;  // ≥ 0: new step limit (0: none)
   int threads = -1;             // ≥ 0: new thread count
+  std::string program_version;  // the running binary's (config.json of a run started again)
 };
-// Continue from the newest valid checkpoint in run_dir. A run directory with config.json but no
-// checkpoint yet (stopped before its first) starts again from step 0 as config.json says.
+// Continue from the newest valid checkpoint in run_dir. A run directory with config.json and no
+// sign of progress (RunDirectory::signs_of_progress: stopped before its first checkpoint)
+// starts again from step 0 as config.json says; one without checkpoints but with progress is
+// refused and left as it is.
 RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options);
 
 }  // namespace dustdem

@@ -115,7 +115,10 @@ void RunConfig::validate() const {
 
 void RunConfig::apply_start(double phi0) {
   require(phi_stop > phi0, fmt::format("--phi-stop {:g} is not above the starting filling factor {:.6g} of {}", phi_stop, phi0, aggregate));
-  if (snapshot_phi == default_snapshot_phi()) {
+  // The default list, or what is left of it after this filter (a run started again from its
+  // config.json): the marks at or below φ0 dropped, the rest kept for a later --phi-stop.
+  const std::vector<double> defaults = default_snapshot_phi();
+  if (snapshot_phi.size() <= defaults.size() && std::equal(snapshot_phi.rbegin(), snapshot_phi.rend(), defaults.rbegin())) {
     std::erase_if(snapshot_phi, [&](double p) { return p <= phi0; });
     return;
   }

@@ -17,7 +17,7 @@ struct RunConfig {
   std::string aggregate;   // input file
   std::string run_dir;
   MaterialInputs material;
-  double dt_tc = 0.1, kn = 0.01, cv = 1e-7, phi_stop = 0.5, skin_r1 = 0.3;
+  double dt_tc = 0.1, kn = 0.01, cv = 1e-7, phi_stop = 0.5, skin_r1 = 0.6;
   double average_window_tc = 1000;
   std::string initial_bonds = "touching";  // or "equilibrium" (SimulationConfig::bonds_at_equilibrium)
   std::int64_t sample_every = 1;

@@ -27,6 +27,24 @@ if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_20000.h5 four/c
    four/timeseries.csv > cmp0.out; then echo "ok 4 ranks: $(head -3 cmp0.out | tr '\n' ' ')"
 else fail "4 ranks: $(cat cmp0.out)"; fi
 
+# (0b) Killed (every process, SIGKILL) before its first checkpoint, then resumed on 2 ranks:
+# the run starts again from step 0 as config.json says (rank 0 reads it and sends it) and
+# ends in the one-process state.
+"$mpirun" --oversubscribe -np 2 "$dustdem" compress agg.h5 -o killed "${opts[@]}" --max-steps 20000 --checkpoint-minutes 1000 \
+  > killed.out 2>&1 &
+runner=$!
+for _ in $(seq 300); do sleep 0.1; grep -q "material" killed/run.log 2> /dev/null && break; done
+pkill -KILL -f "dustdem compress agg.h5 -o killed"
+kill -KILL $runner 2> /dev/null
+wait $runner 2> /dev/null
+if [ -n "$(ls killed/checkpoints 2> /dev/null)" ]; then fail "the kill came after a checkpoint: $(ls killed/checkpoints)"; fi
+timeout 600 "$mpirun" --oversubscribe -np 2 "$dustdem" resume killed --max-steps 20000 --threads 1 > killed_resume.out 2>&1 ||
+  fail "resume on 2 ranks of a run killed before its first checkpoint: $(tail -3 killed_resume.out)"
+grep -q "no checkpoint yet" killed/run.log || fail "run.log does not say the run started again: $(head -2 killed/run.log)"
+if /usr/bin/python3 "$here/compare_runs.py" one/checkpoints/ckpt_20000.h5 killed/checkpoints/ckpt_20000.h5 one/timeseries.csv \
+   killed/timeseries.csv > cmp0b.out; then echo "ok killed before its first checkpoint, started again on 2 ranks by resume: $(head -1 cmp0b.out)"
+else fail "killed before its first checkpoint: $(cat cmp0b.out)"; fi
+
 # (1) 3 ranks, then 2 ranks.
 timeout 600 "$mpirun" --oversubscribe -np 3 "$dustdem" compress agg.h5 -o three "${opts[@]}" --max-steps 10000 > three.out 2>&1 ||
   fail "compress on 3 ranks: $(tail -3 three.out)"
