@@ -5,10 +5,12 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <barrier>
 #include <random>
 #include <thread>
+#include <tuple>
 #include <vector>
 
 #include "parallel/decomposition.hpp"
@@ -101,6 +103,7 @@ TEST_CASE("the cuts from points spread over ranks are the cuts from all points i
     std::vector<std::vector<std::int64_t>> posted(static_cast<std::size_t>(ranks));
     std::barrier meet(ranks);
     std::vector<Decomposition> found(static_cast<std::size_t>(ranks));
+    std::atomic<bool> failed{false};
     std::vector<std::thread> threads;
     for (int r = 0; r < ranks; ++r)
       threads.emplace_back([&, r] {
@@ -110,17 +113,23 @@ TEST_CASE("the cuts from points spread over ranks are the cuts from all points i
           if (share == r || (r == 0 && share == ranks)) { x.push_back(sx[k]); y.push_back(sy[k]); z.push_back(sz[k]); }
         }
         if (r == ranks - 1) x.clear(), y.clear(), z.clear();  // a rank with no particles
-        found[static_cast<std::size_t>(r)] = Decomposition::balanced(grid, x, y, z, [&](const std::vector<std::int64_t>& mine) {
-          posted[static_cast<std::size_t>(r)] = mine;
-          meet.arrive_and_wait();
-          std::vector<std::int64_t> total(mine.size(), 0);
-          for (const auto& v : posted)
-            for (std::size_t j = 0; j < total.size(); ++j) total[j] += v[j];
-          meet.arrive_and_wait();
-          return total;
-        });
+        try {
+          found[static_cast<std::size_t>(r)] = Decomposition::balanced(grid, x, y, z, [&](const std::vector<std::int64_t>& mine) {
+            posted[static_cast<std::size_t>(r)] = mine;
+            meet.arrive_and_wait();
+            std::vector<std::int64_t> total(mine.size(), 0);
+            for (const auto& v : posted)
+              for (std::size_t j = 0; j < total.size() && j < v.size(); ++j) total[j] += v[j];
+            meet.arrive_and_wait();
+            return total;
+          });
+        } catch (...) {
+          failed = true;  // reported below; the barrier goes on without this thread
+          meet.arrive_and_drop();
+        }
       });
     for (auto& t : threads) t.join();
+    REQUIRE(!failed);
     // The points left on the ranks (the last rank's share was dropped): the one-process cuts of those.
     std::vector<double> kx, ky, kz;
     for (std::size_t k = 0; k < sx.size(); ++k)
@@ -132,5 +141,63 @@ TEST_CASE("the cuts from points spread over ranks are the cuts from all points i
     std::vector<long long> count(static_cast<std::size_t>(ranks), 0);
     for (std::size_t k = 0; k < kx.size(); ++k) ++count[static_cast<std::size_t>(kept.owner(kx[k], ky[k], kz[k]))];
     CHECK(imbalance(count) < 1.02);
+  }
+}
+
+TEST_CASE("cuts: exact counts below each cut; ties at 0 and on a target; groups of 0 and 1 points; bounded rounds") {
+  const auto count_below = [](const std::vector<double>& v, double cut) {
+    return std::count_if(v.begin(), v.end(), [cut](double s) { return s < cut; });
+  };
+  const auto x_cuts = [](const Decomposition& d) {  // the x cuts from the bricks of the first rank of each x slab
+    std::vector<double> c;
+    for (int ix = 0; ix < d.grid().nx; ++ix) c.push_back(d.brick(ix * d.grid().ny * d.grid().nz)[0]);
+    return c;
+  };
+  std::mt19937_64 rng(9);
+  std::uniform_real_distribution<double> u(0, 1);
+  // Distinct values: every x cut has exactly clamp(k m / n, 1, m − 1) below it.
+  std::vector<double> sx(1001), sy(1001), sz(1001);
+  for (std::size_t k = 0; k < sx.size(); ++k) { sx[k] = u(rng); sy[k] = u(rng); sz[k] = u(rng); }
+  const Decomposition d7 = Decomposition::balanced(ProcessorGrid{7, 1, 1}, sx, sy, sz);
+  const auto c7 = x_cuts(d7);
+  for (int k = 1; k < 7; ++k) CHECK(count_below(sx, c7[static_cast<std::size_t>(k)]) == k * 1001 / 7);
+
+  // Ties: 40 % of the points at exactly 0, 30 % at exactly 0.5, the rest above (cuts 1 and 2 fall
+  // inside the two runs).
+  for (std::size_t k = 0; k < sx.size(); ++k) sx[k] = k % 10 < 4 ? 0.0 : (k % 10 < 7 ? 0.5 : 0.5 + 0.5 * u(rng) + 1e-9);
+  int sums = 0;
+  const Decomposition d4 = Decomposition::balanced(ProcessorGrid{4, 1, 1}, sx, sy, sz, [&](const std::vector<std::int64_t>& v) {
+    ++sums;
+    return v;
+  });
+  CHECK(sums <= 1 + 100);  // the group sizes, then at most ~30 + 62 rounds (one level here: y and z have one part)
+  const auto c4 = x_cuts(d4);
+  const auto zeros = count_below(sx, std::nextafter(0.0, 1.0)), halves = count_below(sx, std::nextafter(0.5, 1.0));
+  // Cut 1 (target 250) lies inside the zeros: just above 0, all 401 zeros below it.
+  CHECK(c4[1] == std::nextafter(0.0, 1.0));
+  CHECK(count_below(sx, c4[1]) == zeros);
+  // Cut 2 (target 500) inside the run at 0.5: just above it, all of them below.
+  CHECK(c4[2] == std::nextafter(0.5, 1.0));
+  CHECK(count_below(sx, c4[2]) == halves);
+  for (int k = 1; k < 4; ++k) CHECK(c4[static_cast<std::size_t>(k)] >= c4[static_cast<std::size_t>(k - 1)]);
+  for (std::size_t k = 0; k < sx.size(); ++k) {  // every point owned by the brick that holds it
+    const auto b = d4.brick(d4.owner(sx[k], sy[k], sz[k]));
+    CHECK((sx[k] >= b[0] && sx[k] < b[3]));
+  }
+
+  // Groups of 0 and 1 points: 3 points on 8 ranks; and no points at all.
+  const std::vector<double> px{0.1, 0.5, 0.9}, py{0.2, 0.2, 0.7}, pz{0.3, 0.6, 0.6};
+  for (const auto& [x, y, z] : {std::tuple{px, py, pz}, std::tuple{std::vector<double>{}, std::vector<double>{}, std::vector<double>{}}}) {
+    const Decomposition d = Decomposition::balanced(processor_grid(8), x, y, z);
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      const int r = d.owner(x[k], y[k], z[k]);
+      REQUIRE((r >= 0 && r < 8));
+      const auto b = d.brick(r);
+      CHECK((x[k] >= b[0] && x[k] < b[3] && y[k] >= b[1] && y[k] < b[4] && z[k] >= b[2] && z[k] < b[5]));
+    }
+    for (int r = 0; r < 8; ++r) {
+      const auto b = d.brick(r);
+      CHECK((b[0] <= b[3] && b[1] <= b[4] && b[2] <= b[5] && b[0] >= 0 && b[3] <= 1));
+    }
   }
 }

@@ -41,6 +41,11 @@ std::size_t message_limit_from_environment(int rank) {
 // [begin, end) of piece `k` when n items go in pieces of at most `piece` items.
 std::size_t piece_begin(std::size_t n, std::size_t piece, std::size_t k) { return std::min(n, k * piece); }
 std::size_t pieces(std::size_t n, std::size_t piece) { return (n + piece - 1) / piece; }
+// f(begin, end) for each piece of n items (nothing for n = 0).
+template <class F>
+void for_each_piece(std::size_t n, std::size_t piece, F f) {
+  for (std::size_t k = 0; k < pieces(n, piece); ++k) f(piece_begin(n, piece, k), piece_begin(n, piece, k + 1));
+}
 
 struct Timer {
   double& total;
@@ -62,7 +67,11 @@ Communicator& Communicator::world() {
       MPI_Comm_rank(MPI_COMM_WORLD, &w.rank_);
       MPI_Comm_size(MPI_COMM_WORLD, &w.size_);
       w.mpi_ = true;
-      w.message_bytes_ = message_limit_from_environment(w.rank_);
+      // Rank 0's piece size for all: ranks that took different sizes would make different
+      // numbers of calls (an environment not passed to every node).
+      unsigned long long bytes = message_limit_from_environment(w.rank_);
+      MPI_Bcast(&bytes, 1, MPI_UNSIGNED_LONG_LONG, 0, MPI_COMM_WORLD);
+      w.message_bytes_ = static_cast<std::size_t>(bytes);
     }
 #endif
     return w;
@@ -136,11 +145,9 @@ std::vector<std::int64_t> Communicator::sum(const std::vector<std::int64_t>& min
   DUSTDEM_MPI_OR(mine)
 #if defined(DUSTDEM_HAVE_MPI)
   std::vector<std::int64_t> out(mine.size());
-  const std::size_t piece = message_bytes_ / sizeof(std::int64_t);
-  for (std::size_t k = 0; k < pieces(mine.size(), piece); ++k) {
-    const std::size_t b = piece_begin(mine.size(), piece, k), e = piece_begin(mine.size(), piece, k + 1);
+  for_each_piece(mine.size(), message_bytes_ / sizeof(std::int64_t), [&](std::size_t b, std::size_t e) {
     MPI_Allreduce(mine.data() + b, out.data() + b, static_cast<int>(e - b), MPI_INT64_T, MPI_SUM, MPI_COMM_WORLD);
-  }
+  });
   return out;
 #endif
 }
@@ -192,20 +199,20 @@ std::vector<T> gather_in_rounds(const std::vector<T>& mine, MPI_Datatype type, b
 }
 
 // Point to point, `n` bytes in pieces of at most `message_bytes` (messages between one pair
-// with one tag arrive in the order sent). The requests are appended to `requests`.
-void post_send(const char* data, std::size_t n, int to, std::size_t message_bytes, std::vector<MPI_Request>& requests) {
-  for (std::size_t k = 0; k < pieces(n, message_bytes); ++k) {
-    const std::size_t b = piece_begin(n, message_bytes, k), e = piece_begin(n, message_bytes, k + 1);
+// with one tag arrive in the order sent; each operation has its own tag). The requests are
+// appended to `requests`.
+enum Tag : int { kExchangeTag = 7, kAllToAllTag = 8 };
+void post_send(const char* data, std::size_t n, int to, Tag tag, std::size_t message_bytes, std::vector<MPI_Request>& requests) {
+  for_each_piece(n, message_bytes, [&](std::size_t b, std::size_t e) {
     requests.emplace_back();
-    MPI_Isend(data + b, static_cast<int>(e - b), MPI_BYTE, to, 7, MPI_COMM_WORLD, &requests.back());
-  }
+    MPI_Isend(data + b, static_cast<int>(e - b), MPI_BYTE, to, tag, MPI_COMM_WORLD, &requests.back());
+  });
 }
-void post_receive(char* data, std::size_t n, int from, std::size_t message_bytes, std::vector<MPI_Request>& requests) {
-  for (std::size_t k = 0; k < pieces(n, message_bytes); ++k) {
-    const std::size_t b = piece_begin(n, message_bytes, k), e = piece_begin(n, message_bytes, k + 1);
+void post_receive(char* data, std::size_t n, int from, Tag tag, std::size_t message_bytes, std::vector<MPI_Request>& requests) {
+  for_each_piece(n, message_bytes, [&](std::size_t b, std::size_t e) {
     requests.emplace_back();
-    MPI_Irecv(data + b, static_cast<int>(e - b), MPI_BYTE, from, 7, MPI_COMM_WORLD, &requests.back());
-  }
+    MPI_Irecv(data + b, static_cast<int>(e - b), MPI_BYTE, from, tag, MPI_COMM_WORLD, &requests.back());
+  });
 }
 #endif
 }  // namespace
@@ -259,11 +266,11 @@ std::vector<std::vector<char>> Communicator::all_to_all(const std::vector<std::v
   for (std::size_t r = 0; r < R; ++r) {
     if (r == me) continue;
     recv[r].resize(static_cast<std::size_t>(rcount[r]));
-    post_receive(recv[r].data(), recv[r].size(), static_cast<int>(r), message_bytes_, requests);
+    post_receive(recv[r].data(), recv[r].size(), static_cast<int>(r), kAllToAllTag, message_bytes_, requests);
   }
   for (std::size_t r = 0; r < R; ++r) {
     if (r == me) continue;
-    post_send(send[r].data(), send[r].size(), static_cast<int>(r), message_bytes_, requests);
+    post_send(send[r].data(), send[r].size(), static_cast<int>(r), kAllToAllTag, message_bytes_, requests);
     bytes_sent_ += scount[r];
   }
   recv[me] = send[me];
@@ -279,9 +286,11 @@ void Communicator::exchange([[maybe_unused]] const std::vector<int>& partners, [
   const Timer timer{seconds_};
   std::vector<MPI_Request> requests;
   for (std::size_t k = 0; k < partners.size(); ++k)
-    post_receive(reinterpret_cast<char*>(recv[k].data()), recv[k].size() * sizeof(double), partners[k], message_bytes_, requests);
+    post_receive(reinterpret_cast<char*>(recv[k].data()), recv[k].size() * sizeof(double), partners[k], kExchangeTag, message_bytes_,
+                 requests);
   for (std::size_t k = 0; k < partners.size(); ++k) {
-    post_send(reinterpret_cast<const char*>(send[k].data()), send[k].size() * sizeof(double), partners[k], message_bytes_, requests);
+    post_send(reinterpret_cast<const char*>(send[k].data()), send[k].size() * sizeof(double), partners[k], kExchangeTag, message_bytes_,
+              requests);
     bytes_sent_ += static_cast<std::int64_t>(send[k].size() * sizeof(double));
   }
   MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
@@ -294,11 +303,9 @@ std::string Communicator::broadcast_from_0(const std::string& text) const {
   long long n = rank_ == 0 ? static_cast<long long>(text.size()) : 0;
   MPI_Bcast(&n, 1, MPI_LONG_LONG, 0, MPI_COMM_WORLD);
   std::string out = rank_ == 0 ? text : std::string(static_cast<std::size_t>(n), '\0');
-  const auto length = static_cast<std::size_t>(n);
-  for (std::size_t k = 0; k < pieces(length, message_bytes_); ++k) {
-    const std::size_t b = piece_begin(length, message_bytes_, k), e = piece_begin(length, message_bytes_, k + 1);
+  for_each_piece(static_cast<std::size_t>(n), message_bytes_, [&](std::size_t b, std::size_t e) {
     MPI_Bcast(out.data() + b, static_cast<int>(e - b), MPI_CHAR, 0, MPI_COMM_WORLD);
-  }
+  });
   if (rank_ == 0) bytes_sent_ += n * (size_ - 1);
   return out;
 #endif

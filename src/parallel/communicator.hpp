@@ -51,9 +51,10 @@ class Communicator {
   std::string broadcast_from_0(const std::string& text) const;
 
   // The largest message handed to MPI at once, in bytes. MPI counts are int: one message, or
-  // the offsets of one collective, past 2^31 elements would overflow (a 2^24-particle
-  // checkpoint gathered to rank 0 is 2.7 GB of particle records), so larger transfers go in
-  // pieces (the environment variable DUSTDEM_MPI_MESSAGE_BYTES sets a smaller piece).
+  // the offsets of one collective, past 2^31 elements would overflow (the first
+  // redistribution of a 2^24-particle state on 2 ranks sends ~4 GB per rank), so larger
+  // transfers go in pieces (DUSTDEM_MPI_MESSAGE_BYTES in the environment of rank 0 sets a
+  // smaller piece for every rank).
   static constexpr std::size_t kMaxMessageBytes = std::size_t{1} << 30;
 
   // Bytes this rank has sent (for the scaling benchmarks).

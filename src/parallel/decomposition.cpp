@@ -1,6 +1,7 @@
 #include "parallel/decomposition.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <numeric>
 #include <stdexcept>
@@ -27,55 +28,59 @@ namespace {
 
 // n parts of each group of values (group g: this rank's values, sorted): cuts[g][0] = 0,
 // cuts[g][n] = 1, and cut k with i = clamp(k m_g / n, 1, m_g − 1) of the group's m_g values
-// (over all ranks) below it, found by bisection on [0, 1) with one sum over the ranks per
-// round for all cuts at once. Where repeated values allow no cut with exactly i below, the
-// bisection ends on the smallest double above them. Equal parts where a group has fewer
-// than 2 values.
+// (over all ranks) below it, found by bisection with one sum over the ranks per round for all
+// cuts at once. The bisection halves the values while the bracket is wider than 1e-9, then
+// the bit patterns of the doubles (ordered as the values are): about 20–30 rounds on an
+// aggregate, at most ~30 + 62 whatever the values — halving values alone would take ~1075
+// near 0, where the clamp into the box piles particles up at exactly 0.
+// Where repeated values allow no cut with exactly i below, it ends on the smallest double
+// above the run of ties (more than i below). Equal parts where a group has fewer than 2 values.
 std::vector<std::vector<double>> quantile_cuts(const std::vector<std::vector<double>>& groups, int n,
                                                const Decomposition::SumOverRanks& sum) {
   const std::size_t G = groups.size(), K = static_cast<std::size_t>(n);
   std::vector<std::int64_t> local(G);
   for (std::size_t g = 0; g < G; ++g) local[g] = static_cast<std::int64_t>(groups[g].size());
   const std::vector<std::int64_t> m = sum(local);
-  std::vector<std::vector<double>> cuts(G, std::vector<double>(K + 1));
-  // One query per inner cut: its target count and bracket [lo, hi).
+  // One query per inner cut: its target count and bracket [lo, hi] of bit patterns, with
+  // fewer than `target` values below lo and more than `target` below hi until it is done.
   struct Query {
-    std::int64_t target;
-    double lo = 0, hi = 1;
+    std::int64_t target = 0;
+    std::uint64_t lo = std::bit_cast<std::uint64_t>(0.0), hi = std::bit_cast<std::uint64_t>(1.0);
     bool done = false;
+    std::uint64_t mid() const {
+      const double a = std::bit_cast<double>(lo), b = std::bit_cast<double>(hi);
+      return b - a > 1e-9 ? std::bit_cast<std::uint64_t>(0.5 * (a + b)) : lo + (hi - lo) / 2;
+    }
   };
   std::vector<Query> q(G * (K - 1));
-  for (std::size_t g = 0; g < G; ++g) {
-    cuts[g].front() = 0.0;
-    cuts[g].back() = 1.0;
+  for (std::size_t g = 0; g < G; ++g)
     for (std::size_t k = 1; k < K; ++k) {
-      auto& qq = q[g * (K - 1) + k - 1];
-      qq.target = std::clamp<std::int64_t>(static_cast<std::int64_t>(k) * m[g] / n, 1, std::max<std::int64_t>(1, m[g] - 1));
-      if (m[g] < 2) { qq.done = true; qq.hi = static_cast<double>(k) / n; }
+      auto& x = q[g * (K - 1) + k - 1];
+      x.target = std::clamp<std::int64_t>(static_cast<std::int64_t>(k) * m[g] / n, 1, std::max<std::int64_t>(1, m[g] - 1));
+      if (m[g] < 2) { x.done = true; x.hi = std::bit_cast<std::uint64_t>(static_cast<double>(k) / n); }
     }
-  }
   std::vector<std::int64_t> below(q.size());
   // Every rank takes the same rounds: the decisions rest on the summed counts alone.
-  for (int round = 0; round < 1100 && !std::all_of(q.begin(), q.end(), [](const Query& x) { return x.done; }); ++round) {
+  while (!std::all_of(q.begin(), q.end(), [](const Query& x) { return x.done; })) {
     for (std::size_t j = 0; j < q.size(); ++j) {
       const auto& v = groups[j / (K - 1)];
-      const double mid = q[j].done ? q[j].hi : 0.5 * (q[j].lo + q[j].hi);
-      below[j] = std::lower_bound(v.begin(), v.end(), mid) - v.begin();
+      below[j] = q[j].done ? 0 : std::lower_bound(v.begin(), v.end(), std::bit_cast<double>(q[j].mid())) - v.begin();
     }
     const std::vector<std::int64_t> total = sum(below);
     for (std::size_t j = 0; j < q.size(); ++j) {
       auto& x = q[j];
       if (x.done) continue;
-      const double mid = 0.5 * (x.lo + x.hi);
-      if (total[j] == x.target) { x.hi = mid; x.done = true; }
-      else if (total[j] < x.target) x.lo = mid;
-      else x.hi = mid;
-      if (!x.done && !(x.lo < 0.5 * (x.lo + x.hi) && 0.5 * (x.lo + x.hi) < x.hi)) x.done = true;  // no double between: hi
+      if (total[j] == x.target) { x.hi = x.mid(); x.done = true; continue; }
+      (total[j] < x.target ? x.lo : x.hi) = x.mid();
+      if (x.hi - x.lo <= 1) x.done = true;  // no double between: the cut is hi
     }
   }
+  std::vector<std::vector<double>> cuts(G, std::vector<double>(K + 1));
   for (std::size_t g = 0; g < G; ++g) {
-    for (std::size_t k = 1; k < K; ++k) cuts[g][k] = q[g * (K - 1) + k - 1].hi;
-    for (std::size_t k = 1; k <= K; ++k) cuts[g][k] = std::max(cuts[g][k], cuts[g][k - 1]);  // monotone
+    cuts[g].front() = 0.0;
+    cuts[g].back() = 1.0;
+    for (std::size_t k = 1; k < K; ++k) cuts[g][k] = std::bit_cast<double>(q[g * (K - 1) + k - 1].hi);
+    for (std::size_t k = 1; k <= K; ++k) cuts[g][k] = std::max(cuts[g][k], cuts[g][k - 1]);  // a guard: they are monotone
   }
   return cuts;
 }

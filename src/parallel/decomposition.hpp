@@ -30,8 +30,10 @@ class Decomposition {
   // Element by element, the sum of a vector of counts over all ranks (every rank calls it
   // with a vector of the same length; on one process the identity).
   using SumOverRanks = std::function<std::vector<std::int64_t>(const std::vector<std::int64_t>&)>;
-  // Cuts at the quantiles of all ranks' particles (this rank's scaled coordinates, one array
-  // per axis): cut k of n parts of m particles has k m / n of them below it. Collective.
+  // Cuts at the quantiles of all ranks' particles (this rank's scaled coordinates in [0, 1),
+  // one array per axis): cut k of n parts of m ≥ 2 particles has clamp(k m / n, 1, m − 1) of
+  // them below it, or more where ties allow no such cut (then it lies just above the ties).
+  // Collective.
   static Decomposition balanced(ProcessorGrid grid, const std::vector<double>& sx, const std::vector<double>& sy,
                                 const std::vector<double>& sz, const SumOverRanks& sum);
   // The same on one process (all particles given).

@@ -50,7 +50,7 @@ timeout 600 "$mpirun" --oversubscribe -np 3 "$dustdem" compress agg.h5 -o three 
   fail "compress on 3 ranks: $(tail -3 three.out)"
 grep -q "on 3 ranks" three/run.log || fail "run.log does not say 3 ranks"
 # The resume moves everything in pieces of at most 4 KiB (DUSTDEM_MPI_MESSAGE_BYTES): the
-# checkpoint scattered from rank 0, the ghosts, and the checkpoints gathered to rank 0 in rounds.
+# first redistribution of the checkpoint's state, the ghosts, and the checkpoints gathered to rank 0 in rounds.
 DUSTDEM_MPI_MESSAGE_BYTES=4096 timeout 600 "$mpirun" --oversubscribe -np 2 "$dustdem" resume three --max-steps 20000 --threads 1 \
   > three_resume.out 2>&1 ||
   fail "resume on 2 ranks: $(tail -3 three_resume.out)"
