@@ -174,13 +174,15 @@ void strip_to_a_kill_before_the_first_checkpoint(const std::string& run) {
 TEST_CASE("a run stopped before its first checkpoint starts again from config.json on resume; one that got further is refused") {
   const auto dir = test_dir("resume_before_first_checkpoint");
   const std::string agg = make_aggregate(dir, 256, 6);
-  RunConfig straight = small_run(agg, dir + "/straight");
-  straight.max_steps = 700;
-  start_run(straight, false);
-  RunConfig killed = small_run(agg, dir + "/killed");
-  killed.max_steps = 300;
-  start_run(killed, false);
-  strip_to_a_kill_before_the_first_checkpoint(dir + "/killed");
+  const auto stint = [&](const std::string& name, std::int64_t steps, std::vector<double> snapshot_phi = {0.02}) {
+    RunConfig c = small_run(agg, dir + "/" + name);
+    c.max_steps = steps;
+    c.snapshot_phi = std::move(snapshot_phi);
+    start_run(c, false);
+    return dir + "/" + name;
+  };
+  stint("straight", 700);
+  strip_to_a_kill_before_the_first_checkpoint(stint("killed", 300));
   ResumeOptions more;
   more.max_steps = 700;
   more.program_version = "test-again";
@@ -201,31 +203,20 @@ TEST_CASE("a run stopped before its first checkpoint starts again from config.js
     CHECK(fs::exists(run + "/config.json"));
   };
   // (a) every checkpoint set aside as corrupt by an earlier resume
-  RunConfig corrupt = small_run(agg, dir + "/corrupt");
-  corrupt.max_steps = 300;
-  start_run(corrupt, false);
+  stint("corrupt", 300);
   fs::rename(dir + "/corrupt/checkpoints/ckpt_300.h5", dir + "/corrupt/checkpoints/ckpt_300.h5.corrupt");
   refused(dir + "/corrupt", "ckpt_300.h5.corrupt is there");
   CHECK(fs::exists(dir + "/corrupt/checkpoints/ckpt_300.h5.corrupt"));
   // (b) checkpoints deleted (to save space) after a stint that ended at its step limit
-  RunConfig pruned = small_run(agg, dir + "/pruned");
-  pruned.max_steps = 300;
-  pruned.snapshot_phi = {};
-  start_run(pruned, false);
+  stint("pruned", 300, {});
   fs::remove_all(dir + "/pruned/checkpoints");
   refused(dir + "/pruned", "says \"stopped at the step limit\"");
   // (c) a snapshot there (a run writes one only with a checkpoint), the log as after a kill
-  RunConfig snapped = small_run(agg, dir + "/snapped");
-  snapped.max_steps = 300;
-  start_run(snapped, false);
-  strip_to_a_kill_before_the_first_checkpoint(dir + "/snapped");
+  strip_to_a_kill_before_the_first_checkpoint(stint("snapped", 300));
   std::ofstream(dir + "/snapped/snapshots/phi_0.0100.h5") << "a snapshot";
   refused(dir + "/snapped", "phi_0.0100.h5 is there");
   // (d) config.json names an aggregate that is not the run's (regenerated with another seed)
-  RunConfig other = small_run(agg, dir + "/other");
-  other.max_steps = 300;
-  start_run(other, false);
-  strip_to_a_kill_before_the_first_checkpoint(dir + "/other");
+  strip_to_a_kill_before_the_first_checkpoint(stint("other", 300));
   {
     RunConfig said = RunConfig::from_json(slurp(dir + "/other/config.json"), "config.json");
     said.seed += 1;
