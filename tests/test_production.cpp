@@ -183,6 +183,8 @@ TEST_CASE("a run stopped before its first checkpoint starts again from config.js
   };
   stint("straight", 700);
   strip_to_a_kill_before_the_first_checkpoint(stint("killed", 300));
+  // killed while writing its first checkpoint: the temporary of a writer that is gone
+  std::ofstream(dir + "/killed/checkpoints/.ckpt_300.h5.tmp.999999999") << "cut off";
   ResumeOptions more;
   more.max_steps = 700;
   more.program_version = "test-again";
@@ -194,6 +196,7 @@ TEST_CASE("a run stopped before its first checkpoint starts again from config.js
                    read_checkpoint(dir + "/killed/checkpoints/ckpt_700.h5").engine));
   CHECK(slurp(dir + "/straight/timeseries.csv") == slurp(dir + "/killed/timeseries.csv"));
   CHECK(RunConfig::from_json(slurp(dir + "/killed/config.json"), "config.json").program_version == "test-again");
+  CHECK(!fs::exists(dir + "/killed/checkpoints/.ckpt_300.h5.tmp.999999999"));
 
   // Got further than its start: refused, and every file is left where it was.
   const auto refused = [&](const std::string& run, const std::string& why) {

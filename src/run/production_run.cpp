@@ -270,10 +270,14 @@ RunOutcome start_run(const RunConfig& config, bool force, const std::string& not
 
 namespace {
 
-// The newest usable checkpoint of the run directory (corrupt ones set aside), read.
-std::pair<std::string, CheckpointData> newest_checkpoint(const RunDirectory& dir, const std::string& run_dir) {
+void remove_stale_temporaries(const RunDirectory& dir) {
   for (const auto& stale : dir.remove_stale_temporaries())
     spdlog::info("removed {}: a temporary checkpoint left by a writer that is gone", stale);
+}
+
+// The newest usable checkpoint of the run directory (corrupt ones set aside), read.
+std::pair<std::string, CheckpointData> newest_checkpoint(const RunDirectory& dir, const std::string& run_dir) {
+  remove_stale_temporaries(dir);
   const auto candidates = dir.checkpoints_newest_first();
   for (const auto& path : candidates) {
     try {
@@ -356,6 +360,7 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
     // that neither resume nor compress (without --force) would take — but only if nothing
     // shows that it got further (then its outputs are not ours to delete).
     const RunLock lock = RunLock::for_run(run_dir);
+    remove_stale_temporaries(dir);  // a first checkpoint cut off by the kill
     if (const std::string progress = dir.signs_of_progress(); !progress.empty())
       throw std::runtime_error(fmt::format("{}: no checkpoint to resume from, yet {}: not started again from step 0, which would "
                                            "delete it (dustdem compress … --force starts afresh)", run_dir, progress));
