@@ -63,6 +63,54 @@ bool same_state(const EngineState& a, const EngineState& b) {
   return same;
 }
 
+// Every particle's fields by id and every contact's by key, bitwise (the storage order may differ).
+bool same_state_by_id(const EngineState& a, const EngineState& b) {
+  const Particles &p = a.particles, &q = b.particles;
+  if (p.size() != q.size() || a.contacts.size() != b.contacts.size() || a.step != b.step || a.t != b.t || a.L != b.L) return false;
+  std::vector<std::size_t> at_p(p.size()), at_q(q.size());
+  for (std::size_t k = 0; k < p.size(); ++k) { at_p[static_cast<std::size_t>(p.id[k])] = k; at_q[static_cast<std::size_t>(q.id[k])] = k; }
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (const auto& f : kParticleFields)
+      if ((p.*f.member)[at_p[i]] != (q.*f.member)[at_q[i]]) return false;
+  ContactMap cb = b.contacts;
+  cb.rehash();  // as read from a file: no hash index yet
+  for (std::size_t s = 0; s < a.contacts.size(); ++s) {
+    const std::int64_t t = cb.find(a.contacts.key[s]);
+    if (t < 0) return false;
+    for (const auto& f : kContactFields)
+      if ((a.contacts.*f.member)[s] != (cb.*f.member)[static_cast<std::size_t>(t)]) return false;
+  }
+  return true;
+}
+
+// The largest difference between two time series with the same rows, relative to each
+// column's largest magnitude.
+double largest_relative_difference(const std::string& csv_a, const std::string& csv_b) {
+  const auto table = [](const std::string& text) {
+    std::vector<std::vector<double>> rows;
+    std::istringstream in(text);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::vector<double> row;
+      std::istringstream cells(line);
+      for (std::string cell; std::getline(cells, cell, ',');) row.push_back(std::stod(cell));
+      rows.push_back(row);
+    }
+    return rows;
+  };
+  const auto a = table(csv_a), b = table(csv_b);
+  if (a.size() != b.size() || a.empty()) return 1e300;
+  double worst = 0;
+  for (std::size_t c = 0; c < a[0].size(); ++c) {
+    double scale = 0;
+    for (const auto& r : a) scale = std::max(scale, std::fabs(r[c]));
+    for (std::size_t r = 0; r < a.size(); ++r)
+      if (scale > 0) worst = std::max(worst, std::fabs(a[r][c] - b[r][c]) / scale);
+  }
+  return worst;
+}
+
 }  // namespace
 
 TEST_CASE("2M steps straight == M steps, stop, resume for M more: identical rows and bit-identical state") {
@@ -101,6 +149,35 @@ TEST_CASE("2M steps straight == M steps, stop, resume for M more: identical rows
   CHECK(back.initial_bonds == "touching");
   CHECK(back.snapshot_phi == split.snapshot_phi);
   CHECK(back.n == 256);
+}
+
+TEST_CASE("resume with another Verlet skin continues bit for bit, by particle id (the skin is speed only)") {
+  const auto dir = test_dir("resume_skin");
+  const std::string agg = make_aggregate(dir, 256, 7);
+  RunConfig straight = small_run(agg, dir + "/straight");
+  straight.max_steps = 2400;
+  start_run(straight, false);
+  RunConfig split = small_run(agg, dir + "/split");
+  split.max_steps = 1100;
+  split.skin_r1 = 0.05;  // many more rebuilds than the default 0.6 ...
+  start_run(split, false);
+  const std::int64_t rebuilds_saved = read_checkpoint(dir + "/split/checkpoints/ckpt_1100.h5").engine.rebuilds;
+  ResumeOptions more;
+  more.skin_r1 = 1.5;  // ... then a wider one than the saved list was built for: it is rebuilt at the first step
+  more.max_steps = 1101;
+  resume_run(dir + "/split", more);
+  CHECK(read_checkpoint(dir + "/split/checkpoints/ckpt_1101.h5").engine.rebuilds == rebuilds_saved + 1);
+  more.max_steps = 2400;
+  resume_run(dir + "/split", more);
+  const auto a = read_checkpoint(dir + "/straight/checkpoints/ckpt_2400.h5"), b = read_checkpoint(dir + "/split/checkpoints/ckpt_2400.h5");
+  CHECK(b.engine.rebuilds > a.engine.rebuilds);  // the new skin was used
+  // Every particle and contact bitwise; the storage order (re-sorted at other rebuilds) differs,
+  // and with it the order of the sums behind the time series: equal to round-off.
+  CHECK(same_state_by_id(a.engine, b.engine));
+  CHECK(largest_relative_difference(slurp(dir + "/straight/timeseries.csv"), slurp(dir + "/split/timeseries.csv")) < 1e-12);
+  CHECK(RunConfig::from_json(b.config_json, "checkpoint").skin_r1 == 1.5);
+  more.skin_r1 = 2.5;
+  CHECK_THROWS_WITH_AS(resume_run(dir + "/split", more), doctest::Contains("--skin must lie in (0, 2)"), std::invalid_argument);
 }
 
 TEST_CASE("a truncated or flipped-byte checkpoint is detected and the previous one is used") {

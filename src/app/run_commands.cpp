@@ -74,14 +74,15 @@ void add_resume_command(CLI::App& app) {
   cmd->add_option("--phi-stop", opts->phi_stop, "new stopping filling factor (checked as compress checks it)");
   cmd->add_option("--max-steps", opts->max_steps, "new step limit (0: none)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--threads", opts->threads, "OpenMP threads")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--skin", opts->skin_r1, "new Verlet skin in units of r1 (speed only: the trajectory does not depend on it)");
   // Accepted only to refuse them clearly: a resumed run keeps its physics.
   auto physics = std::make_shared<std::vector<std::string>>();
   for (const char* opt : {"--cv", "--kn", "--dt", "--material", "--gamma", "--young", "--poisson", "--density", "--radius",
-                          "--xi-crit", "--skin", "--initial-bonds", "--average-window", "--sample-every", "--snapshot-phi"})
+                          "--xi-crit", "--initial-bonds", "--average-window", "--sample-every", "--snapshot-phi"})
     cmd->add_option(opt, *physics, "not allowed: changes the physics or outputs of a resumed run")->group("");
   cmd->callback([run_dir, opts, physics, cmd] {
     for (const char* opt : {"--cv", "--kn", "--dt", "--material", "--gamma", "--young", "--poisson", "--density", "--radius",
-                            "--xi-crit", "--skin", "--initial-bonds", "--average-window", "--sample-every", "--snapshot-phi"})
+                            "--xi-crit", "--initial-bonds", "--average-window", "--sample-every", "--snapshot-phi"})
       if (cmd->count(opt) > 0)
         throw std::invalid_argument(fmt::format("resume: {} would change the physics of a resumed run; start a new run with "
                                                 "dustdem compress instead", opt));

@@ -304,6 +304,7 @@ RunConfig resumed_config(const std::string& json, const std::string& from, const
   if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
   if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
   if (options.threads >= 0) cfg.threads = options.threads;
+  if (options.skin_r1) cfg.skin_r1 = *options.skin_r1;
   return cfg;
 }
 
@@ -312,6 +313,9 @@ RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options,
   RunConfig cfg = resumed_config(data.config_json, used, run_dir, options);
   cfg.validate();
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
+  const RunConfig saved = RunConfig::from_json(data.config_json, used);
+  if (cfg.skin_r1 != saved.skin_r1)  // the saved candidate list is the old skin's: rebuild it at the first step
+    data.engine.drift_bound = 2 * cfg.simulation().material.r1;
   Simulation sim(cfg.simulation(), std::move(data.engine));
   if (comm.distributed()) sim.decompose(comm);
   spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}{}", run_dir, used, sim.step_count(), sim.filling_factor(),

@@ -25,6 +25,7 @@ struct ResumeOptions {
   std::optional<double> phi_stop;  // given: new φ_stop (validated like compress's)
   std::int64_t max_steps = -1;  // ≥ 0: new step limit (0: none)
   int threads = -1;             // ≥ 0: new thread count
+  std::optional<double> skin_r1;  // given: new Verlet skin (speed only: the trajectory does not depend on it)
   std::string program_version;  // the running binary's (config.json of a run started again)
 };
 // Continue from the newest valid checkpoint in run_dir. A run directory with config.json and no
