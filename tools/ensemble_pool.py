@@ -41,8 +41,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-# The pooled block quantities: (series.csv column, label, log y axis).
-QUANTITIES = (("P", "P [Pa]", True), ("Z", "<Z>", False), ("g_over_g_pred", "g / g_pred", False))
+# The pooled block quantities: (series.csv column, label, log y axis, y range or None). g/g_pred
+# of a single block swings by 10^3 at low phi, where P is near 0: the axis shows [0, 2], where
+# the law (1) and its approach can be read.
+QUANTITIES = (("P", "P [Pa]", True, None), ("Z", "<Z>", False, None),
+              ("g_over_g_pred", "g / g_pred (axis [0, 2])", False, (0.0, 2.0)))
 SNAPSHOT_QUANTITY = "force_free_fraction"
 SNAPSHOT_TOLERANCE = 0.01  # snapshot rows within 1 % in φ are the same snapshot
 SEED_DIR = re.compile(r"seed_(\d+)")
@@ -66,7 +69,7 @@ class Seed:
         analysis = os.path.join(run_dir, "analysis")
         hint = " (run `dustdem analyze %s`)" % run_dir
         path = os.path.join(analysis, "series.csv")
-        self.series = read_csv(path, ("phi",) + tuple(q for q, _, _ in QUANTITIES), hint)
+        self.series = read_csv(path, ("phi",) + tuple(q for q, *_ in QUANTITIES), hint)
         phi = self.series["phi"]
         if len(phi) < 2:
             raise InputError("%s: fewer than 2 data rows (nothing to interpolate)" % path)
@@ -156,7 +159,7 @@ def pool_setting(name, setting_dir, out, points):
     grid = common_grid(setting_dir, seeds, points)
 
     header, columns, pooled = ["phi", "n"], [grid, None], {}
-    for q, _, _ in QUANTITIES:
+    for q, *_ in QUANTITIES:
         n, mean, se = mean_se(np.array([s.at(q, grid) for s in seeds]))
         columns[1] = n
         header += [q + "_mean", q + "_se"]
@@ -175,7 +178,7 @@ def pool_setting(name, setting_dir, out, points):
 
     fewer = np.flatnonzero(columns[1] < len(seeds))
     fig, axes = plt.subplots(2, 2, figsize=(11, 8))
-    for ax, (q, label, log_y) in zip(axes.flat, QUANTITIES):
+    for ax, (q, label, log_y, y_range) in zip(axes.flat, QUANTITIES):
         mean, se = pooled[q]
         for i, s in enumerate(seeds):  # one colour per seed in every panel
             keep = (s.series["phi"] >= grid[0]) & (s.series["phi"] <= grid[-1])
@@ -190,6 +193,8 @@ def pool_setting(name, setting_dir, out, points):
         if len(fewer):  # beyond here some seed has stopped: the mean is over fewer seeds
             ax.axvline(grid[fewer[0]], color="0.5", ls=":", lw=1, label="fewer seeds beyond (n in the CSV)")
         ax.set_xscale("log")
+        if y_range:
+            ax.set_ylim(*y_range)
         ax.set_xlabel("filling factor phi")
         ax.set_ylabel(label)
         ax.legend(fontsize=8)
