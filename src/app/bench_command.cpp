@@ -40,7 +40,7 @@ Simulation make_workload(const BenchOptions& o) {
     sc.scalar_contact_pass = o.scalar_pass;
     if (o.skin_r1 > 0) {
       sc.skin_r1 = o.skin_r1;
-      d.engine.drift_bound = 2 * sc.material.r1;  // the saved list is the old skin's: rebuild at the first step
+      d.engine.ask_for_rebuild(sc.material.r1);  // the saved list is the old skin's
     }
     return Simulation(sc, std::move(d.engine));
   }

@@ -298,8 +298,7 @@ std::pair<std::string, CheckpointData> newest_checkpoint(const RunDirectory& dir
 // The run from a checkpoint: on one process, or — under mpirun — on every rank (each reads
 // the checkpoint rank 0 chose; the state is by id, so any rank count resumes it).
 // The run's configuration as saved, with what a resume may change.
-RunConfig resumed_config(const std::string& json, const std::string& from, const std::string& run_dir, const ResumeOptions& options) {
-  RunConfig cfg = RunConfig::from_json(json, from);
+RunConfig resumed_config(RunConfig cfg, const std::string& run_dir, const ResumeOptions& options) {
   cfg.run_dir = run_dir;
   if (options.phi_stop) cfg.phi_stop = *options.phi_stop;
   if (options.max_steps >= 0) cfg.max_steps = options.max_steps;
@@ -310,12 +309,11 @@ RunConfig resumed_config(const std::string& json, const std::string& from, const
 
 RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options, const std::string& used, CheckpointData data) {
   const Communicator& comm = Communicator::world();
-  RunConfig cfg = resumed_config(data.config_json, used, run_dir, options);
+  const RunConfig saved = RunConfig::from_json(data.config_json, used);
+  RunConfig cfg = resumed_config(saved, run_dir, options);
   cfg.validate();
   if (cfg.threads > 0) omp_set_num_threads(cfg.threads);
-  const RunConfig saved = RunConfig::from_json(data.config_json, used);
-  if (cfg.skin_r1 != saved.skin_r1)  // the saved candidate list is the old skin's: rebuild it at the first step
-    data.engine.drift_bound = 2 * cfg.simulation().material.r1;
+  if (cfg.skin_r1 != saved.skin_r1) data.engine.ask_for_rebuild(cfg.material.radius);  // the saved list is the old skin's
   Simulation sim(cfg.simulation(), std::move(data.engine));
   if (comm.distributed()) sim.decompose(comm);
   spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}{}", run_dir, used, sim.step_count(), sim.filling_factor(),
@@ -333,7 +331,7 @@ RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options,
 // The run of config.json (`json`) from step 0, its outputs replaced, with the resume's options
 // applied as a resume applies them; rank 0 holds the directory's lock (`held`).
 RunOutcome start_again(const RunDirectory& dir, const std::string& json, const ResumeOptions& options, const RunLock* held) {
-  RunConfig cfg = resumed_config(json, dir.config_path(), dir.path(), options);
+  RunConfig cfg = resumed_config(RunConfig::from_json(json, dir.config_path()), dir.path(), options);
   if (!options.program_version.empty()) cfg.program_version = options.program_version;
   return start_run_locked(cfg, true,
                           fmt::format("resume {}: no checkpoint yet (the run stopped before its first one): it starts again from step 0 "

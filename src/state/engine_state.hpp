@@ -37,6 +37,11 @@ struct EngineState {
   std::vector<CandidatePair> candidates;
   StepSums sums;
   Dissipation lost;
+
+  // The saved candidate list no longer fits (it was built for another skin): the drift bound
+  // is set past any valid skin (< 2 r1), so the engine rebuilds the list at its first step.
+  // The trajectory does not depend on when the list is rebuilt.
+  void ask_for_rebuild(double r1) { drift_bound = 2 * r1; }
 };
 
 inline constexpr Field<EngineState, double> kEngineScalarFields[] = {
