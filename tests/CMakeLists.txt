@@ -46,6 +46,10 @@ add_test(NAME test_figures_bad_input
 add_test(NAME test_ensemble_pool
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble_pool.sh ${PROJECT_SOURCE_DIR}/tools/ensemble_pool.py
                  ${CMAKE_BINARY_DIR}/test_scratch/ensemble_pool)
+# tools/ensemble_compare.py: per-seed ratios of settings, intervals and verdicts, and bad input
+add_test(NAME test_ensemble_compare
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble_compare.sh ${PROJECT_SOURCE_DIR}/tools/ensemble_compare.py
+                 ${CMAKE_BINARY_DIR}/test_scratch/ensemble_compare)
 # tools/ensemble.sh end to end on 2 seeds of a 2^6 aggregate: step limit, resume, keep, signal.
 add_test(NAME test_ensemble
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/ensemble.sh

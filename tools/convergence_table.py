@@ -12,11 +12,10 @@ import os
 import statistics
 import sys
 
+from seed_statistics import VERDICT_NOTE, verdict  # tools/ is the script's folder
+
 PHIS = (0.05, 0.1, 0.15, 0.2, 0.25, 0.29)
 WINDOW = 0.05  # blocks within 5 % of phi are averaged
-# Two-sided 95 % Student t quantiles by degrees of freedom (seeds − 1): with three seeds the
-# interval is ±4.3 s.e., not ±2.
-T95 = {1: 12.71, 2: 4.30, 3: 3.18, 4: 2.78, 5: 2.57, 6: 2.45, 7: 2.36, 8: 2.31, 9: 2.26}
 
 
 def block_pressure(run_dir):
@@ -73,28 +72,18 @@ def main():
             if len(ratios) == 1:
                 cells.append("%.3f (one seed: no interval)" % ratios[0])
             elif ratios:
-                mean = statistics.fmean(ratios)
                 # Standard error of the mean ratio over seeds: the chaotic run-to-run scatter.
-                se = statistics.stdev(ratios) / len(ratios) ** 0.5
+                mean, se, _, word = verdict(ratios, bound)
                 worst[v] = max(worst[v], abs(mean - 1))
                 worst_se[v] = max(worst_se[v], se)
-                half = T95.get(len(ratios) - 1, 2.0) * se  # 95 % half-width of the mean
-                if abs(mean - 1) + half < bound:
-                    verdict = "within"
-                elif abs(mean - 1) <= half:
-                    verdict = "not resolved"  # consistent with 1, but the noise exceeds the bound
-                else:
-                    verdict = "OUTSIDE"
-                cells.append("%s → %.3f ± %.3f, %s" % (" ".join("%.3f" % r for r in ratios), mean, se, verdict))
+                cells.append("%s → %.3f ± %.3f, %s" % (" ".join("%.3f" % r for r in ratios), mean, se, word))
             else:
                 cells.append("–")
         print("| %.2f | %.4g | %.3f | %s |" % (phi, statistics.fmean(bp), scatter, " | ".join(cells)))
     print()
     for v, label, bound in variants:
         print("%s: largest |mean ratio − 1| = %.3f, largest s.e. %.3f (MODEL §10.9 bound %g)" % (label, worst[v], worst_se[v], bound))
-    print("verdicts (95 % interval of the mean over seeds, Student t): within = the whole interval inside the bound; "
-          "not resolved = the interval holds 1 but reaches past the bound (more seeds or a larger N needed); "
-          "OUTSIDE = the interval excludes 1 and reaches past the bound (a real effect, not shown to be within it)")
+    print(VERDICT_NOTE)
 
 
 if __name__ == "__main__":
