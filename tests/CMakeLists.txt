@@ -65,7 +65,7 @@ set_tests_properties(test_paraview PROPERTIES SKIP_RETURN_CODE 77)
 # Run-directory lock, status and strict options: real dustdem processes (issues 14, 15).
 dustdem_test(test_run_dir_lock test_run_dir_lock.cpp)
 add_dependencies(test_run_dir_lock dustdem)
-dustdem_test(test_run_status test_run_status.cpp)
+dustdem_test(test_run_status test_run_status.cpp test_run_history.cpp)
 add_dependencies(test_run_status dustdem)
 dustdem_test(test_strict_options test_strict_options.cpp)
 add_dependencies(test_strict_options dustdem)

@@ -69,12 +69,41 @@ TEST_CASE("status: running (with pid and host), stopped (with the quoted resume 
     CHECK(s["checkpoint_step"].num() == s["step"].num());
     CHECK(s["checkpoint_age_seconds"].num() >= 0);
     CHECK(s["log_tail"][4].string.find("stopped by signal 15") != std::string::npos);
+    // Its history: one stint, named by the machine line the start wrote.
+    const auto& h = s["history"];
+    REQUIRE(h["stints"].size() == 1);
+    CHECK(h["resumes"].num() == 0);
+    CHECK(h["failed_starts"].num() == 0);
+    CHECK(h["wall_seconds"].num() > 0);
+    const auto& st = h["stints"][0];
+    CHECK(st["kind"].string == "compress");
+    CHECK(st["first_step"].num() == 0);
+    CHECK(st["last_step"].num() == s["step"].num());
+    CHECK(st["ending"].string == "signal 15");
+    CHECK(st["workers"].string == "1 rank(s) x 1 thread(s)");
+    CHECK(st["machine"].string.rfind("host ", 0) == 0);
+    CHECK(st["machine"].string.find("; CPU ") != std::string::npos);
+    CHECK_FALSE(st["version"].string.empty());
+    CHECK(slurp(run_dir + "/run.log").find("] [info] machine: host ") != std::string::npos);
     const auto text = run_dustdem("status " + sh_quoted(run_dir));
     CHECK(text.output.find("continue with: dustdem resume '" + run_dir + "'") != std::string::npos);
+    CHECK(text.output.find("history: 1 stint(s), 0 resume(s)") != std::string::npos);
   }
 
   const std::string done = dir + "/done";
   REQUIRE(run_dustdem("compress " + dir + "/a.h5 -o " + done + " --cv 1e-4 --kn 0.1 --phi-stop 0.013 --snapshot-phi ''").rc == 0);
+  // Resumed to a little past where it stopped, on 2 threads: a second stint.
+  const double phi_stopped = status_json(run_dir)["phi"].num();
+  REQUIRE(run_dustdem("resume " + sh_quoted(run_dir) + " --phi-stop " + std::to_string(phi_stopped * 1.01) + " --threads 2").rc == 0);
+  {
+    const auto h = status_json(run_dir)["history"];
+    REQUIRE(h["stints"].size() == 2);
+    CHECK(h["resumes"].num() == 1);
+    CHECK(h["stints"][1]["kind"].string == "resume");
+    CHECK(h["stints"][1]["first_step"].num() == h["stints"][0]["last_step"].num());  // it stopped with a checkpoint
+    CHECK(h["stints"][1]["ending"].string == "reached phi_stop");
+    CHECK(h["stints"][1]["workers"].string == "1 rank(s) x 2 thread(s)");
+  }
   {
     const auto s = status_json(done);
     CHECK(s["state"].string == "finished");

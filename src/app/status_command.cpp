@@ -1,5 +1,6 @@
-// dustdem status RUN_DIR [--json]: is the run going, how far is it, when will it be done, and
-// how to continue it (run/run_status.hpp). Reads only; safe on a running run.
+// dustdem status RUN_DIR [--json]: is the run going, how far is it, when will it be done, how
+// to continue it, and its history: every stint with its steps, wall time, threads and machine
+// (run/run_status.hpp, run/run_history.hpp). Reads only; safe on a running run.
 #include <cmath>
 #include <memory>
 #include <string>
@@ -18,6 +19,22 @@ std::string duration(double s) {
   if (s < 120) return fmt::format("{:.0f} s", s);
   if (s < 7200) return fmt::format("{:.1f} min", s / 60);
   return fmt::format("{:.1f} h", s / 3600);
+}
+
+std::string step_range(const Stint& s) {
+  return s.last_step >= 0 ? fmt::format("steps {} -> {}", s.first_step, s.last_step) : fmt::format("from step {}", s.first_step);
+}
+
+void print_history(const RunHistory& h) {
+  if (h.stints.empty()) return;
+  fmt::print("  history: {} stint(s), {} resume(s), {} of wall time{}\n", h.stints.size(), h.resumes(), duration(h.seconds),
+             h.failed_starts ? fmt::format(", {} failed start(s)", h.failed_starts) : std::string());
+  for (std::size_t k = 0; k < h.stints.size(); ++k) {
+    const Stint& s = h.stints[k];
+    fmt::print("    {}. {} {} -> {} ({}), {}, {}; {}; {}{}\n", k + 1, s.kind, s.began.substr(0, 19), s.ended.substr(0, 19), duration(s.seconds),
+               step_range(s), s.ending, s.workers.empty() ? "threads not logged" : s.workers,
+               s.machine.empty() ? "machine not logged" : s.machine, s.version.empty() ? "" : "; dustdem " + s.version);
+  }
 }
 
 void print_text(const RunStatus& st) {
@@ -45,11 +62,27 @@ void print_text(const RunStatus& st) {
     fmt::print("  no valid checkpoint yet\n");
   if (!st.log_tail.empty()) fmt::print("  run.log ends:\n");
   for (const auto& line : st.log_tail) fmt::print("    {}\n", line);
+  print_history(st.history);
   if (!st.resume_command.empty()) fmt::print("  continue with: {}\n", st.resume_command);
 }
 
 // Numbers that are not known are null.
 std::string known(double x) { return x > 0 ? json_number(x) : "null"; }
+
+std::string history_json(const RunHistory& h) {
+  std::string stints;
+  for (std::size_t k = 0; k < h.stints.size(); ++k) {
+    const Stint& s = h.stints[k];
+    stints += fmt::format("{}{{\"kind\": {}, \"began\": {}, \"ended\": {}, \"seconds\": {}, \"first_step\": {}, \"last_step\": {}, "
+                          "\"ending\": {}, \"workers\": {}, \"machine\": {}, \"version\": {}}}",
+                          k ? ", " : "", json_string(s.kind), json_string(s.began), json_string(s.ended), json_number(s.seconds), s.first_step,
+                          s.last_step >= 0 ? std::to_string(s.last_step) : "null", json_string(s.ending),
+                          s.workers.empty() ? "null" : json_string(s.workers), s.machine.empty() ? "null" : json_string(s.machine),
+                          s.version.empty() ? "null" : json_string(s.version));
+  }
+  return fmt::format("\"history\": {{\"stints\": [{}], \"resumes\": {}, \"wall_seconds\": {}, \"failed_starts\": {}}}", stints,
+                     h.resumes(), json_number(h.seconds), h.failed_starts);
+}
 
 void print_json(const RunStatus& st) {
   const LockHolder& h = st.lock.holder;
@@ -58,14 +91,14 @@ void print_json(const RunStatus& st) {
   fmt::print(
       "{{\"run_dir\": {}, \"state\": {}, \"running\": {}, \"pid\": {}, \"host\": {}, \"since\": {}, \"phi\": {}, \"phi_stop\": {}, "
       "\"phi_from\": {}, \"step\": {}, \"steps_per_second\": {}, \"seconds_left\": {}, \"step_limit\": {}, \"checkpoint\": {}, "
-      "\"checkpoint_step\": {}, \"checkpoint_age_seconds\": {}, \"log_tail\": [{}], \"resume_command\": {}}}\n",
+      "\"checkpoint_step\": {}, \"checkpoint_age_seconds\": {}, \"log_tail\": [{}], \"resume_command\": {}, {}}}\n",
       json_string(st.run_dir), json_string(to_string(st.state)), st.lock.held ? "true" : "false",
       h.pid ? std::to_string(h.pid) : "null", h.pid ? json_string(h.host) : "null", h.pid ? json_string(h.since) : "null", known(st.phi),
       json_number(st.phi_stop), st.phi_from.empty() ? "null" : json_string(st.phi_from), st.step, known(st.steps_per_s),
       known(st.seconds_left), st.step_limit ? "true" : "false", st.checkpoint.empty() ? "null" : json_string(st.checkpoint),
       st.checkpoint.empty() ? "null" : std::to_string(st.checkpoint_step),
       st.checkpoint.empty() ? "null" : json_number(st.checkpoint_age_s), tail,
-      st.resume_command.empty() ? "null" : json_string(st.resume_command));
+      st.resume_command.empty() ? "null" : json_string(st.resume_command), history_json(st.history));
 }
 
 }  // namespace

@@ -14,6 +14,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "util/machine.hpp"
+
 namespace dustdem {
 
 namespace {
@@ -57,12 +59,6 @@ LockHolder parse_holder(const std::string& text) {
     }
   }
   return h;
-}
-
-std::string this_host() {
-  char name[256] = {};
-  if (::gethostname(name, sizeof name - 1) != 0) return "unknown";
-  return name;
 }
 
 std::string utc_now() {
@@ -144,7 +140,7 @@ RunLock::RunLock(const std::string& path, const std::string& run_dir, bool wait)
   const LockHolder old = parse_holder(read_all(fd_));
   if (old.pid != 0 && old.pid != static_cast<long>(::getpid()))
     spdlog::warn("{}: taking over a stale lock of {}: that process is gone", path, describe(old));
-  const std::string text = fmt::format("pid={}\nhost={}\nsince={}\n", ::getpid(), this_host(), utc_now());
+  const std::string text = fmt::format("pid={}\nhost={}\nsince={}\n", ::getpid(), host_name(), utc_now());
   if (::ftruncate(fd_, 0) != 0 || ::pwrite(fd_, text.data(), text.size(), 0) != static_cast<ssize_t>(text.size())) {
     const int err = errno;
     ::close(fd_);

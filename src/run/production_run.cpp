@@ -26,6 +26,7 @@
 #include "run/block_averager.hpp"
 #include "run/snapshot_content.hpp"
 #include "parallel/communicator.hpp"
+#include "util/machine.hpp"
 #include "util/shell_quote.hpp"
 
 namespace dustdem {
@@ -208,6 +209,14 @@ class Run {
 
 namespace {
 
+// Each start of a run (compress, resume, start again) names its machine in run.log, so that a
+// run chained over several machines and sessions says where and how each stint ran
+// (dustdem status lists the stints: run/run_history.hpp).
+void log_machine(const std::string& version) {
+  spdlog::info("machine: host {}; CPU {}; {} rank(s) x {} thread(s); dustdem {}", host_name(), cpu_model(), Communicator::world().size(),
+               omp_get_max_threads(), version.empty() ? "(version not given)" : version);
+}
+
 // start_run, with the run directory's lock taken here or (`held`) already by the caller.
 RunOutcome start_run_locked(const RunConfig& config, bool force, const std::string& note, const RunLock* held) {
   config.validate();
@@ -256,6 +265,7 @@ RunOutcome start_run_locked(const RunConfig& config, bool force, const std::stri
     const Material& m = sim.config().material;
     spdlog::info("material {}: t_c = {:.4g} s, F_c = {:.4g} N; dt = {} t_c, k_n = {}, C_v = {}, phi {:.5g} -> {}", m.in.name, m.tc, m.Fc,
                  cfg.dt_tc, cfg.kn, cfg.cv, sim.filling_factor(), cfg.phi_stop);
+    log_machine(cfg.program_version);
     comm.barrier();
     if (comm.distributed()) sim.decompose(comm);
     Run run(cfg, std::move(sim), TimeSeriesCsv::create(dir.timeseries_path(), column_names(kTimeSeriesColumns)),
@@ -318,6 +328,7 @@ RunOutcome resume_from(const std::string& run_dir, const ResumeOptions& options,
   if (comm.distributed()) sim.decompose(comm);
   spdlog::info("resuming {} from {} (step {}, phi = {:.5f}) to phi_stop = {}{}", run_dir, used, sim.step_count(), sim.filling_factor(),
                cfg.phi_stop, comm.distributed() ? fmt::format(" on {} ranks", comm.size()) : std::string());
+  log_machine(options.program_version);
   std::optional<TimeSeriesCsv> csv, kinetic_csv;
   if (comm.rank() == 0) {
     const RunDirectory dir(run_dir);

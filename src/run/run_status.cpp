@@ -114,6 +114,7 @@ RunStatus read_run_status(const std::string& run_dir) {
   st.max_steps = cfg.max_steps;
 
   const std::vector<std::string> log = lines_of(read_text(dir / "run.log"));
+  st.history = run_history(log);
   st.log_tail.assign(log.end() - static_cast<std::ptrdiff_t>(std::min<std::size_t>(5, log.size())), log.end());
   Progress p;
   if (newest_progress(log, p)) {

@@ -2,12 +2,13 @@
 // dustdem status: what a run directory says about its run, read without changing anything
 // (the run may be going): whether a process holds the run lock, φ and the step from the
 // newest valid checkpoint or, when newer, the newest progress line of run.log, the speed from
-// that progress line, the time left at that speed, and the tail of run.log.
+// that progress line, the time left at that speed, the tail of run.log, and the run's stints.
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "io/run_lock.hpp"
+#include "run/run_history.hpp"
 
 namespace dustdem {
 
@@ -28,6 +29,7 @@ struct RunStatus {
   bool step_limit = false;        // stopped at max_steps
   std::vector<std::string> log_tail;  // the last lines of run.log (at most 5)
   std::string resume_command;     // for a stopped run: the command that continues it
+  RunHistory history;             // every stint of the run, from run.log
 };
 
 const char* to_string(RunStatus::State s);

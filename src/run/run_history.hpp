@@ -1,0 +1,33 @@
+#pragma once
+// The stints of a run as its run.log tells them: every start (compress, resume, or a start
+// again), its machine line, how far it got and how it ended — the record a run chained over
+// several sessions and machines needs (steps, wall time, resumes, threads, machine). A pure
+// function of the log's lines, so it is tested on written logs (tests/test_run_history.cpp).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dustdem {
+
+struct Stint {
+  std::string kind;                 // "compress", "resume" or "start again" (a resume before any checkpoint)
+  std::string began, ended;         // the timestamps of its first and last line ("YYYY-MM-DD HH:MM:SS.mmm")
+  double seconds = 0;               // ended − began (a stint cut off: up to its last line)
+  std::int64_t first_step = 0;      // the step it started from
+  std::int64_t last_step = -1;      // the last step its lines name (−1: none)
+  std::string ending;               // "reached phi_stop", "step limit", "signal N", "failed: …" or "cut off"
+  std::string workers;              // "R rank(s) x T thread(s)" (or "T thread(s)" from older logs); "" if not logged
+  std::string machine;              // "host H; CPU M" from its machine line; "" if not logged (before 0.5.2)
+  std::string version;              // the dustdem version that ran it; "" if not logged
+};
+
+struct RunHistory {
+  std::vector<Stint> stints;
+  double seconds = 0;     // the stints' wall time, summed
+  int failed_starts = 0;  // resumes that failed before they began (an error after a closed stint)
+  int resumes() const { return stints.empty() ? 0 : static_cast<int>(stints.size()) - 1; }
+};
+
+RunHistory run_history(const std::vector<std::string>& log_lines);
+
+}  // namespace dustdem

@@ -1,0 +1,112 @@
+// The stints of a run from its run.log (run/run_history.hpp), on a written log that has every
+// kind of stint: a compress cut off by a kill (its last line cut mid-way), a resume that had
+// to set a checkpoint aside first and was stopped by SIGTERM, a resume that failed before it
+// began, a start again (a resume before any checkpoint), and a resume that reached φ_stop;
+// then an old log without machine lines.
+#include <doctest/doctest.h>
+
+#include <string>
+#include <vector>
+
+#include "run/run_history.hpp"
+
+using namespace dustdem;
+
+TEST_CASE("run history: every stint's kind, times, steps, ending, threads, machine and version") {
+  const std::vector<std::string> log = {
+      "[2026-12-16 10:00:00.000] [info] dustdem 0.5.2: compressing /a/agg.h5 (4096 monomers, seed 5) into /r",
+      "[2026-12-16 10:00:00.000] [info] material ice: t_c = 1.937e-10 s, F_c = 4.712e-08 N; dt = 0.1 t_c, k_n = 0.1, C_v = 3e-07, phi 0.0013 -> 0.3",
+      "[2026-12-16 10:00:00.001] [info] machine: host box-1; CPU AMD EPYC 9R14 96-Core Processor; 1 rank(s) x 2 thread(s); dustdem 0.5.2",
+      "[2026-12-16 10:00:30.000] [info] step 1000 phi 0.00140 P 0.05 Pa Z 2.0156 | 5752 steps/s 2.356e+07 particle-steps/s | ETA 1.4 h",
+      "[2026-12-16 10:10:00.000] [info] snapshot /r/snapshots/phi_0.010.h5 (phi = 0.01000, step 2500)",
+      "[2026-12-16 10:20:00.500] [info] step 3000 phi 0.0150 P 0.7 Pa Z 2.03 | 5752 steps/s 2.356e+07 particle-steps/s | ETA 1.0 h",
+      "[2026-12-16 10:20:30.0",  // cut off by the kill
+      "[2026-12-16 11:00:00.000] [warn] skipping unusable checkpoint (bad seal); renamed to /r/checkpoints/ckpt_2800.h5.corrupt",
+      "[2026-12-16 11:00:00.000] [info] removed /r/checkpoints/.ckpt_3100.h5.tmp: a temporary checkpoint left by a writer that is gone",
+      "[2026-12-16 11:00:01.000] [info] resuming /r from /r/checkpoints/ckpt_2500.h5 (step 2500, phi = 0.01000) to phi_stop = 0.3",
+      "[2026-12-16 11:00:01.000] [info] machine: host box-2; CPU unknown CPU; 2 rank(s) x 1 thread(s); dustdem 0.5.3",
+      "[2026-12-16 11:00:31.000] [info] step 2600 phi 0.0102 P 0.7 Pa Z 2.03 | 5752 steps/s 2.356e+07 particle-steps/s | ETA 1.0 h",
+      "[2026-12-16 11:30:01.000] [info] 900 steps in 1800.00 s: 2.048e+06 particle-steps/s on 2 rank(s) x 1 thread(s)",
+      "[2026-12-16 11:30:01.000] [info]   contact forces          1.000 s",
+      "[2026-12-16 11:30:01.000] [info] stopped by signal 15 at step 3400 (phi = 0.01100); continue with: dustdem resume /r",
+      "[2026-12-16 12:00:00.000] [error] /r/checkpoints/ckpt_3400.h5: checkpoint schema 9, this dustdem reads 3",
+      "[2026-12-16 13:00:00.000] [warn] resume /r: no checkpoint yet (the run stopped before its first one): it starts again from step 0 as /r/config.json describes it",
+      "[2026-12-16 13:00:00.000] [info] dustdem 0.5.3: compressing /a/agg.h5 (4096 monomers, seed 5) into /r",
+      "[2026-12-16 13:00:00.000] [info] machine: host box-2; CPU unknown CPU; 1 rank(s) x 1 thread(s); dustdem 0.5.3",
+      "[2026-12-16 13:05:00.000] [info] step 500 phi 0.0015 P 0.7 Pa Z 2.03 | 5752 steps/s 2.356e+07 particle-steps/s | ETA 1.0 h",
+      "[2026-12-16 13:06:00.000] [info] stopped at the step limit 600 (phi = 0.00150); continue with: dustdem resume /r --max-steps N",
+      "[2026-12-16 14:00:00.000] [info] resuming /r from /r/checkpoints/ckpt_600.h5 (step 600, phi = 0.00150) to phi_stop = 0.3",
+      "[2026-12-16 14:00:00.000] [info] machine: host box-2; CPU unknown CPU; 1 rank(s) x 2 thread(s); dustdem 0.5.3",
+      "[2026-12-16 16:00:00.000] [info] 99400 steps in 7200.00 s: 2.048e+06 particle-steps/s on 1 rank(s) x 2 thread(s)",
+      "[2026-12-16 16:00:00.250] [info] reached phi_stop = 0.3 at step 100000 (phi = 0.30000)",
+  };
+  const RunHistory h = run_history(log);
+  REQUIRE(h.stints.size() == 4);
+  CHECK(h.resumes() == 3);
+  CHECK(h.failed_starts == 1);
+
+  const Stint& a = h.stints[0];
+  CHECK(a.kind == "compress");
+  CHECK(a.began == "2026-12-16 10:00:00.000");
+  CHECK(a.ended == "2026-12-16 10:20:00.500");  // its last whole line; the skipped/removed lines are the next start's
+  CHECK(a.seconds == doctest::Approx(1200.5).epsilon(1e-12));
+  CHECK(a.first_step == 0);
+  CHECK(a.last_step == 3000);
+  CHECK(a.ending == "cut off");
+  CHECK(a.workers == "1 rank(s) x 2 thread(s)");
+  CHECK(a.machine == "host box-1; CPU AMD EPYC 9R14 96-Core Processor");
+  CHECK(a.version == "0.5.2");
+
+  const Stint& b = h.stints[1];
+  CHECK(b.kind == "resume");
+  CHECK(b.began == "2026-12-16 11:00:01.000");
+  CHECK(b.seconds == doctest::Approx(1800.0).epsilon(1e-12));  // the failed start at 12:00 is not part of it
+  CHECK(b.first_step == 2500);
+  CHECK(b.last_step == 3400);
+  CHECK(b.ending == "signal 15");
+  CHECK(b.workers == "2 rank(s) x 1 thread(s)");
+  CHECK(b.machine == "host box-2; CPU unknown CPU");
+  CHECK(b.version == "0.5.3");
+
+  const Stint& c = h.stints[2];
+  CHECK(c.kind == "start again");
+  CHECK(c.began == "2026-12-16 13:00:00.000");
+  CHECK(c.seconds == doctest::Approx(360.0).epsilon(1e-12));
+  CHECK(c.first_step == 0);
+  CHECK(c.last_step == 600);
+  CHECK(c.ending == "step limit");
+  CHECK(c.workers == "1 rank(s) x 1 thread(s)");
+  CHECK(c.version == "0.5.3");
+
+  const Stint& d = h.stints[3];
+  CHECK(d.kind == "resume");
+  CHECK(d.first_step == 600);
+  CHECK(d.last_step == 100000);
+  CHECK(d.ending == "reached phi_stop");
+  CHECK(d.seconds == doctest::Approx(7200.25).epsilon(1e-12));
+  CHECK(d.workers == "1 rank(s) x 2 thread(s)");
+
+  CHECK(h.seconds == doctest::Approx(1200.5 + 1800.0 + 360.0 + 7200.25).epsilon(1e-12));
+}
+
+TEST_CASE("run history: a log from before the machine lines (0.4) and an empty one") {
+  const std::vector<std::string> log = {
+      "[2026-12-16 17:28:24.710] [info] dustdem 0.4.0: compressing /a/agg.h5 (4096 monomers, seed 3) into /r",
+      "[2026-12-16 17:28:54.710] [info] step 172575 phi 0.00140 P 0.05017 Pa Z 2.0156 | 5752 steps/s 2.356e+07 particle-steps/s | ETA 1.4 h",
+      "[2026-12-16 18:20:49.176] [info] resuming /r from /r/checkpoints/ckpt_5940255.h5 (step 5940255, phi = 0.00396) to phi_stop = 0.3",
+      "[2026-12-16 20:29:28.925] [info] 24037250 steps in 7719.75 s: 1.275e+07 particle-steps/s on 1 thread(s)",
+      "[2026-12-16 20:29:28.925] [info] reached phi_stop = 0.3 at step 29977505 (phi = 0.30000)",
+  };
+  const RunHistory h = run_history(log);
+  REQUIRE(h.stints.size() == 2);
+  CHECK(h.stints[0].version == "0.4.0");
+  CHECK(h.stints[0].machine.empty());
+  CHECK(h.stints[0].workers.empty());
+  CHECK(h.stints[0].last_step == 172575);
+  CHECK(h.stints[0].seconds == doctest::Approx(30.0).epsilon(1e-12));
+  CHECK(h.stints[1].workers == "1 thread(s)");
+  CHECK(h.stints[1].last_step == 29977505);
+  CHECK(h.stints[1].version.empty());
+  CHECK(run_history({}).stints.empty());
+  CHECK(run_history({"not a log line", "[2026-12-16 10:00:00.000] [info] step 5 phi 0.1 | 1 steps/s"}).stints.empty());
+}
