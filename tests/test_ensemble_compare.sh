@@ -3,14 +3,20 @@
 # the convergence checks from an ensemble). Four seeds of a setting "base" with
 #   P_i(φ) = (1 + δ_i) 100 φ²,  Z_i = 2 + 5 φ + ε_i,  g_over_g_pred_i = 1 + 0.1 φ,
 # blocks evenly spaced by 0.02 in ln φ from 0.04 (seed 4 stops at 0.2, the others at 0.3), and
-# three variants on the same blocks, each seed's P multiplied by (1 + ρ_i) and Z shifted by ζ_i:
+# four variants on the same blocks, each seed's P multiplied by (1 + ρ_i), Z shifted by ζ_i and
+# g/g_pred by γ_i:
 #   close: ρ = ( 0.01, −0.01,  0.02,  0.00)  → mean 1.005, s.e. 0.00645, 95 % ±0.0205: within 0.10
+#          (and its seed 1 stops early, at φ = 0.283: out of the comparison above that)
 #   noisy: ρ = (−0.20,  0.20,  0.10, −0.10)  → mean 1.000, s.e. 0.0913,  95 % ±0.291:  not resolved
 #   far:   ρ = ( 0.30,  0.35,  0.25,  0.30)  → mean 1.300, s.e. 0.0204,  95 % ±0.065:  OUTSIDE
-# (t_{0.975}(3) = 3.182; with 3 seeds above φ = 0.2, t(2) = 4.303). Because the blocks are the
-# same, each block-window mean of the variant is (1 + ρ_i) times the base's: the ratios are
-# exact to rounding, and the expected values below are computed here from ρ, not by the tool.
-# A second call with a window narrower than the blocks' spacing takes the ln φ interpolation.
+#   near:  ρ = ( 0.04,  0.05,  0.06,  0.05)  → mean 1.050, s.e. 0.0041,  95 % ±0.013 against
+#          the bound 0.06: not resolved (≠ 1) — the interval excludes 1 and reaches across the bound
+# (t_{0.975}(3) = 3.182, t(2) = 4.303, t(1) = 12.706). Because the blocks are the same, each
+# block-window mean of the variant is (1 + ρ_i) times the base's: the ratios are exact to
+# rounding, and the expected values below are computed here from ρ, not by the tool.
+# A call at φ = 0.27 checks that a seed whose variant stopped inside the window is compared over
+# the range both runs cover (its ratio exactly 1 + ρ_1, not biased by the base's extra blocks);
+# one with a window narrower than the blocks' spacing takes the ln φ interpolation.
 # Then the bad inputs: one line on stderr naming the file or setting, exit 1, no traceback.
 #   bash tests/test_ensemble_compare.sh ENSEMBLE_COMPARE_PY SCRATCH_DIR
 set -euo pipefail
@@ -24,36 +30,43 @@ source "$tests_dir/bad_input_helpers.sh"
 cat > synthetic.py <<'PY'
 import math, os, statistics, sys
 DELTA = (-0.1, 0.0, 0.1, 0.2); EPS = (0.0, 0.1, -0.1, 0.05)
-VARIANTS = {"close": ((0.01, -0.01, 0.02, 0.0), (0.01, 0.02, 0.0, 0.01), "within"),
-            "noisy": ((-0.2, 0.2, 0.1, -0.1), (0.0, 0.0, 0.0, 0.0), "not resolved"),
-            "far": ((0.3, 0.35, 0.25, 0.3), (-0.1, -0.2, -0.1, -0.3), "OUTSIDE")}
-LAST = (0.3, 0.3, 0.3, 0.2)
-T95 = {2: 4.303, 3: 3.182}  # two-sided 95 % Student t quantiles (published tables)
+VARIANTS = {  # ρ (P), ζ (Z), γ (g/g_pred), bound, verdict
+    "close": ((0.01, -0.01, 0.02, 0.0), (0.01, 0.02, 0.0, 0.01), (0.0, 0.01, -0.01, 0.02), 0.10, "within"),
+    "noisy": ((-0.2, 0.2, 0.1, -0.1), (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0.10, "not resolved"),
+    "far": ((0.3, 0.35, 0.25, 0.3), (-0.1, -0.2, -0.1, -0.3), (0.1, 0.1, 0.2, 0.1), 0.10, "OUTSIDE"),
+    "near": ((0.04, 0.05, 0.06, 0.05), (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0.06, "not resolved (≠ 1)")}
+LAST = {"base": (0.3, 0.3, 0.3, 0.2), "close": (0.283, 0.3, 0.3, 0.2)}
+T95 = {1: 12.706, 2: 4.303, 3: 3.182}  # two-sided 95 % Student t quantiles (published tables)
 
 
-def blocks(i):
-    out = []
-    while 0.04 * math.exp(0.02 * len(out)) <= LAST[i]:
+def blocks(i, name="base"):
+    last, out = LAST.get(name, LAST["base"])[i], []
+    while 0.04 * math.exp(0.02 * len(out)) <= last:
         out.append(0.04 * math.exp(0.02 * len(out)))
     return out
 
 
 def write(root):
-    for name, (rho, zeta, _) in [("base", ((0,) * 4, (0,) * 4, None))] + list(VARIANTS.items()):
+    for name, (rho, zeta, gamma, _, _) in [("base", ((0,) * 4, (0,) * 4, (0,) * 4, 0, None))] + list(VARIANTS.items()):
         for i in range(4):
             d = os.path.join(root, name, "seed_%d" % (i + 1), "analysis")
             os.makedirs(d)
             with open(os.path.join(d, "series.csv"), "w") as f:
                 f.write("phi,Z,g_over_g_pred,P\n")
-                for p in blocks(i):
-                    f.write("%.17g,%.17g,%.17g,%.17g\n" % (p, 2 + 5 * p + EPS[i] + zeta[i], 1 + 0.1 * p, (1 + rho[i]) * (1 + DELTA[i]) * 100 * p * p))
+                for p in blocks(i, name):
+                    f.write("%.17g,%.17g,%.17g,%.17g\n" % (p, 2 + 5 * p + EPS[i] + zeta[i], 1 + 0.1 * p + gamma[i],
+                                                          (1 + rho[i]) * (1 + DELTA[i]) * 100 * p * p))
             with open(os.path.join(d, "snapshot_stats.csv"), "w") as f:
                 f.write("phi,force_free_fraction\n0.1,0.3\n")
 
 
+def stats(values):
+    return statistics.fmean(values), statistics.stdev(values) / math.sqrt(len(values))
+
+
 def check(pooled):
     bad = []
-    for name, (rho, zeta, word) in VARIANTS.items():
+    for name, (rho, zeta, gamma, bound, word) in VARIANTS.items():
         with open(os.path.join(pooled, name + "_vs_base.csv")) as f:
             lines = f.read().splitlines()
         rows = [dict(zip(lines[0].split(","), l.split(","))) for l in lines[1:]]
@@ -61,18 +74,23 @@ def check(pooled):
             bad.append("%s: phi column %r" % (name, [r["phi"] for r in rows]))
         for r in rows:
             phi = float(r["phi"])
-            seeds = [i for i in range(4) if blocks(i)[-1] >= phi * 0.95]
-            ratios = [1 + rho[i] for i in seeds]
-            mean, se = statistics.fmean(ratios), statistics.stdev(ratios) / math.sqrt(len(ratios))
-            want = {"n": len(seeds), "P_ratio_mean": mean, "P_ratio_se": se, "P_ratio_half95": T95[len(seeds) - 1] * se,
-                    "Z_diff_mean": statistics.fmean(zeta[i] for i in seeds),
-                    "Z_diff_se": statistics.stdev([zeta[i] for i in seeds]) / math.sqrt(len(seeds)),
-                    "g_ratio_mean": 1.0, "g_ratio_se": 0.0}
+            seeds = [i for i in range(4) if min(blocks(i)[-1], blocks(i, name)[-1]) >= phi]  # both runs reach φ
+            mean, se = stats([1 + rho[i] for i in seeds])
+            want = {"n": len(seeds), "P_ratio_mean": mean, "P_ratio_se": se, "P_ratio_half95": T95[len(seeds) - 1] * se}
+            want["Z_diff_mean"], want["Z_diff_se"] = stats([zeta[i] for i in seeds])
+            want["g_diff_mean"], want["g_diff_se"] = stats([gamma[i] for i in seeds])
             for k, v in want.items():
-                if abs(float(r[k]) - v) > 1e-9 * max(1.0, abs(v)) + (1e-12 if k.endswith("se") else 0):
+                if abs(float(r[k]) - v) > 1e-9 * max(1.0, abs(v)):
                     bad.append("%s phi %g: %s = %s, expected %.12g" % (name, phi, k, r[k], v))
-            if r["verdict"] != word:
-                bad.append("%s phi %g: verdict %r, expected %r" % (name, phi, r["verdict"], word))
+            # The verdict as the module docstring of tools/seed_statistics.py defines it; at φ = 0.1
+            # (four seeds) each variant shows the one it was made for.
+            half, off = T95[len(seeds) - 1] * se, abs(mean - 1)
+            expect = ("within" if off + half < bound else "OUTSIDE" if off - half >= bound
+                      else "not resolved (≠ 1)" if off > half else "not resolved")
+            if phi == 0.1 and expect != word:
+                bad.append("%s: the synthetic ρ give %r at phi 0.1, not %r (test set-up)" % (name, expect, word))
+            if r["verdict"] != expect:
+                bad.append("%s phi %g: verdict %r, expected %r" % (name, phi, r["verdict"], expect))
     return bad
 
 
@@ -87,7 +105,7 @@ if __name__ == "__main__":
 PY
 
 /usr/bin/python3 synthetic.py write ens
-variants=(--variant close:0.10 --variant noisy:0.10 --variant far:0.10)
+variants=(--variant close:0.10 --variant noisy:0.10 --variant far:0.10 --variant near:0.06)
 /usr/bin/python3 "$compare" ens "${variants[@]}" > compare.stdout 2> compare.stderr || fail "comparing: exit $?: $(tail -3 compare.stderr)"
 [ ! -s compare.stderr ] || fail "the comparison wrote to stderr: $(cat compare.stderr)"
 if /usr/bin/python3 synthetic.py check ens/pooled > check.log 2>&1; then
@@ -97,6 +115,17 @@ else
 fi
 grep -q "^| 0.1 | 4 | 1.300 1.350 1.250 1.300 | 1.300 ± 0.020 (±0.065) | OUTSIDE |" compare.stdout ||
   fail "the Markdown row of far at phi 0.1 is not as expected: $(grep '^| 0.1 ' compare.stdout | tail -1)"
+
+# A seed whose variant stopped inside the window (close, seed 1, at 0.283; the window at 0.27
+# reaches 0.2835): both runs are read over [0.2565, 0.2779], so its ratio is exactly 1.01.
+/usr/bin/python3 "$compare" ens --variant close:0.10 --phi 0.27 -o early > early.stdout 2>&1 || fail "early stop: exit $?: $(tail -2 early.stdout)"
+grep -q "^| 0.27 | 3 | 1.010 0.990 1.020 | 1.007 ± 0.009" early.stdout || fail "early stop: $(grep '^| 0.27' early.stdout)"
+/usr/bin/python3 - early/close_vs_base.csv <<'PY' || fail "early stop: the ratio of seed 1 is biased: $(tail -1 early/close_vs_base.csv)"
+import sys
+row = dict(zip(*[l.split(",") for l in open(sys.argv[1]).read().splitlines()]))
+mean = (1.01 + 0.99 + 1.02) / 3
+sys.exit(0 if abs(float(row["P_ratio_mean"]) - mean) < 1e-12 else 1)
+PY
 
 # A window narrower than the block spacing: the value interpolated in ln φ between blocks. P ∝ φ²
 # is not linear in ln φ, but both runs interpolate between the same blocks, so the ratio is still
@@ -120,6 +149,10 @@ copy cut; cut_mid_row cut/far/seed_3/analysis/series.csv
 expect_error cut "cut/far/seed_3/analysis/series.csv: line [0-9]+ is cut off" cut --variant far:0.1
 copy no_analysis; rm -r no_analysis/base/seed_1/analysis
 expect_error no_analysis "no_analysis/base/seed_1/analysis/series.csv: missing" no_analysis --variant far:0.1
+copy not_finite; set_field not_finite/far/seed_2/analysis/series.csv 5 2 nan
+expect_error not_finite "not_finite/far/seed_2/analysis/series.csv: line 5, column 'Z': nan is not a finite number" not_finite --variant far:0.1
+copy two_folders; cp -r two_folders/far/seed_2 two_folders/far/seed_02
+expect_error two_folders "two_folders/far: seed_02 and seed_2 are both seed 2" two_folders --variant far:0.1
 copy negative; set_field negative/base/seed_1/analysis/series.csv 2 4 -500
 expect_error negative "negative/base/seed_1/analysis/series.csv: P = .* near phi 0.05: a ratio needs a positive base pressure" negative --variant far:0.1 --window 0.5
 expect_error unreached "far vs base: no phi of 0.9 is reached by two common seeds" ens --variant far:0.1 --phi 0.9

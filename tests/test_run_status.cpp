@@ -3,6 +3,9 @@
 // the tail of run.log, and the command that continues a stopped run.
 #include <doctest/doctest.h>
 
+#include <cmath>
+#include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <string>
 
@@ -53,6 +56,8 @@ TEST_CASE("status: running (with pid and host), stopped (with the quoted resume 
     CHECK(s["checkpoint"].kind == mini_json::Value::Kind::Null);
     CHECK(s["log_tail"].size() == 5);
     CHECK(s["resume_command"].kind == mini_json::Value::Kind::Null);
+    REQUIRE(s["history"]["stints"].size() == 1);
+    CHECK(s["history"]["stints"][0]["ending"].string == "running");  // its process holds the lock
     const auto text = run_dustdem("status " + sh_quoted(run_dir));
     CHECK(text.rc == 0);
     CHECK(text.output.find(run_dir + ": running (dustdem pid " + std::to_string(run.pid())) != std::string::npos);
@@ -113,4 +118,56 @@ TEST_CASE("status: running (with pid and host), stopped (with the quoted resume 
   const auto none = run_dustdem("status " + dir + "/nowhere");
   CHECK(none.rc != 0);
   CHECK(none.output.find("nowhere") != std::string::npos);
+}
+
+TEST_CASE("status history: a compress killed before its first checkpoint, started again by resume, then a failed resume") {
+  const auto dir = test_dir("status_history");
+  REQUIRE(run_dustdem("aggregate --n 256 --seed 2 -o " + dir + "/a.h5").rc == 0);
+  const std::string run_dir = dir + "/run";
+  {
+    Background run("compress " + dir + "/a.h5 -o " + run_dir + " --cv 1e-6 --phi-stop 0.7 --progress-seconds 0.2 --threads 1",
+                   dir + "/run.out");
+    REQUIRE(wait_until([&] { return slurp(run_dir + "/run.log").find("] step ") != std::string::npos; }));
+  }  // SIGKILL: no checkpoint, no closing line
+  REQUIRE(run_dustdem("resume " + run_dir + " --max-steps 3000 --threads 2").rc == 0);  // starts again from step 0
+  REQUIRE(run_dustdem("resume " + run_dir + " --max-steps 4000 --threads 1").rc == 0);
+  // A resume that fails before it begins: every checkpoint cut short (set aside, none left).
+  // Run in a zone 5 h 45 min east of UTC: its stamps must still be UTC (io/run_log.cpp).
+  for (const auto& e : fs::directory_iterator(run_dir + "/checkpoints")) fs::resize_file(e.path(), 100);
+  ::setenv("TZ", "XYZ-05:45", 1);
+  const auto failed = run_dustdem("resume " + run_dir);
+  ::unsetenv("TZ");
+  CHECK(failed.rc != 0);
+  CHECK(failed.output.find("no valid checkpoint") != std::string::npos);
+
+  const auto h = status_json(run_dir)["history"];
+  REQUIRE(h["stints"].size() == 3);
+  CHECK(h["resumes"].num() == 2);
+  CHECK(h["failed_starts"].num() == 1);
+  const auto& killed = h["stints"][0];
+  CHECK(killed["kind"].string == "compress");
+  CHECK(killed["ending"].string == "cut off");
+  CHECK(killed["last_step"].num() > 0);
+  CHECK(killed["workers"].string == "1 rank(s) x 1 thread(s)");
+  const auto& again = h["stints"][1];
+  CHECK(again["kind"].string == "start again");
+  CHECK(again["first_step"].num() == 0);
+  CHECK(again["last_step"].num() == 3000);
+  CHECK(again["ending"].string == "step limit");
+  CHECK(again["workers"].string == "1 rank(s) x 2 thread(s)");
+  const auto& resumed = h["stints"][2];
+  CHECK(resumed["kind"].string == "resume");
+  CHECK(resumed["first_step"].num() == 3000);
+  CHECK(resumed["last_step"].num() == 4000);
+  CHECK(resumed["ending"].string == "step limit");
+  CHECK(resumed["workers"].string == "1 rank(s) x 1 thread(s)");
+  const std::string log = slurp(run_dir + "/run.log");
+  const std::size_t opening = log.rfind("] [info] resume " + run_dir + ": opening the newest valid checkpoint");
+  REQUIRE(opening != std::string::npos);
+  const std::size_t line = log.rfind('\n', opening) + 1;
+  std::tm tm{};
+  REQUIRE(std::sscanf(log.c_str() + line, "[%d-%d-%d %d:%d:%d", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec) == 6);
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  CHECK(std::fabs(std::difftime(std::time(nullptr), ::timegm(&tm))) < 600);  // local stamps would be 20700 s off
 }

@@ -12,19 +12,22 @@ taken per seed and its scatter over the seeds is the chaotic run-to-run noise (M
 asks for |P(variant)/P(base) − 1| below a bound: 0.10 for C_v halved and for the other k_n,
 0.02 for Δt halved).
 
-Per φ of --phi and per seed, P is the mean of the seed's blocks (analysis/series.csv) within
---window (relative) of φ — at C_v = 3e-7 some fifty blocks — or, where no block is that close,
-the value interpolated linearly in ln φ between the two bracketing blocks; a seed whose blocks
-do not reach φ is left out there. ⟨Z⟩ and g/g_pred are taken the same way.
+Per φ of --phi and per seed, both runs (base and variant) are read over the same φ range: the
+window [φ(1 − w), φ(1 + w)] (w = --window) cut to the part both runs' blocks cover, so a run
+that stopped a little earlier does not bias the ratio. P is the mean of each run's blocks
+(analysis/series.csv) in that range — at C_v = 3e-7 some fifty blocks — or, where either run
+has none there, each run's value interpolated linearly in ln φ between its two bracketing
+blocks. A seed whose runs do not both reach φ is left out there. ⟨Z⟩ and g/g_pred are taken
+the same way and compared as differences (g/g_pred can be near 0 at low φ).
 
 Writes <variant>_vs_<base>.csv (phi, n, the mean, s.e. and 95 % half-width of the P ratio, the
-verdict, the mean and s.e. of Z(variant) − Z(base) and of the g/g_pred ratio) and prints the
-same as a Markdown table. Verdicts: tools/seed_statistics.py. Bad input (a missing analysis,
-a malformed CSV, a setting that is not there, fewer than two common seeds) ends it with one
-line naming the file or setting, and exit status 1.
+verdict, the mean and s.e. of Z(variant) − Z(base) and of g/g_pred(variant) − g/g_pred(base))
+and prints the same as a Markdown table. Verdicts: tools/seed_statistics.py. Bad input (a
+missing analysis, a malformed CSV or a value that is not finite, a setting that is not there,
+two folders for one seed, fewer than two common seeds) ends it with one line naming the file
+or setting, and exit status 1.
 """
 import argparse
-import math
 import os
 import sys
 
@@ -37,26 +40,53 @@ from strict_csv import InputError  # noqa: E402
 DEFAULT_PHIS = "0.05,0.1,0.15,0.2,0.25,0.29"
 
 
+QUANTITIES = ("P", "Z", "g_over_g_pred")
+
+
 def seeds_of(out, setting):
     path = os.path.join(out, setting)
     if not os.path.isdir(path):
         raise InputError("%s: no such setting folder" % path)
+    try:
+        entries = sorted(os.listdir(path))
+    except OSError as e:
+        raise InputError("%s: cannot list (%s)" % (path, e.strerror)) from None
     seeds = {}
-    for entry in sorted(os.listdir(path)):
+    for entry in entries:
         m = ensemble_pool.SEED_DIR.fullmatch(entry)
         if m and os.path.isdir(os.path.join(path, entry)):
-            seeds[int(m.group(1))] = ensemble_pool.Seed(os.path.join(path, entry), int(m.group(1)))
+            number = int(m.group(1))
+            if number in seeds:
+                raise InputError("%s: %s and %s are both seed %d" % (path, os.path.basename(seeds[number].dir), entry, number))
+            seed = ensemble_pool.Seed(os.path.join(path, entry), number)
+            for q in QUANTITIES:
+                bad = np.flatnonzero(~np.isfinite(seed.series[q]))
+                if len(bad):
+                    raise InputError("%s: line %d, column '%s': %r is not a finite number"
+                                     % (os.path.join(seed.dir, "analysis", "series.csv"), bad[0] + 2, q, seed.series[q][bad[0]]))
+            seeds[number] = seed
     return seeds
 
 
-def value_at(seed, quantity, phi, window):
-    """The seed's quantity at φ: the mean of its blocks within `window` of φ, else the value
-    interpolated in ln φ; NaN where its blocks do not reach φ."""
-    blocks = seed.series["phi"]
-    near = np.abs(blocks / phi - 1) < window
-    if near.any():
-        return float(np.mean(seed.series[quantity][near]))
-    return float(seed.at(quantity, np.array([phi]))[0])
+def values_at(base, variant, phi, window):
+    """{quantity: (base value, variant value)} at φ over the range both runs cover (module
+    docstring), or None where the two runs do not both reach φ."""
+    lo = max(base.series["phi"][0], variant.series["phi"][0])
+    hi = min(base.series["phi"][-1], variant.series["phi"][-1])
+    if not lo <= phi <= hi:
+        return None
+    a, b = max(phi * (1 - window), lo), min(phi * (1 + window), hi)
+    out = {}
+    for q in QUANTITIES:
+        pair = []
+        for run in (base, variant):
+            blocks = run.series["phi"]
+            inside = (blocks >= a) & (blocks <= b)
+            pair.append(float(np.mean(run.series[q][inside])) if inside.any() else None)
+        if None in pair:  # a window narrower than either run's block spacing: interpolate both
+            pair = [float(run.at(q, np.array([phi]))[0]) for run in (base, variant)]
+        out[q] = tuple(pair)
+    return out
 
 
 def compare(out, base, variant, bound, phis, window, dest):
@@ -69,16 +99,17 @@ def compare(out, base, variant, bound, phis, window, dest):
     for phi in phis:
         ratio, dz, dg = [], [], []
         for s in common:
-            b, v = base_seeds[s], variant_seeds[s]
-            pb, pv = value_at(b, "P", phi, window), value_at(v, "P", phi, window)
-            if math.isnan(pb) or math.isnan(pv):
+            b = base_seeds[s]
+            values = values_at(b, variant_seeds[s], phi, window)
+            if values is None:
                 continue
+            pb, pv = values["P"]
             if not pb > 0:
                 raise InputError("%s: P = %r near phi %g: a ratio needs a positive base pressure"
                                  % (os.path.join(b.dir, "analysis", "series.csv"), pb, phi))
             ratio.append(pv / pb)
-            dz.append(value_at(v, "Z", phi, window) - value_at(b, "Z", phi, window))
-            dg.append(value_at(v, "g_over_g_pred", phi, window) / value_at(b, "g_over_g_pred", phi, window))
+            dz.append(values["Z"][1] - values["Z"][0])
+            dg.append(values["g_over_g_pred"][1] - values["g_over_g_pred"][0])
         if len(ratio) < 2:
             continue
         mean, se, half, word = verdict(ratio, bound)
@@ -90,17 +121,17 @@ def compare(out, base, variant, bound, phis, window, dest):
     path = os.path.join(dest, "%s_vs_%s.csv" % (variant, base))
     try:
         with open(path, "w") as f:
-            f.write("phi,n,P_ratio_mean,P_ratio_se,P_ratio_half95,verdict,Z_diff_mean,Z_diff_se,g_ratio_mean,g_ratio_se\n")
+            f.write("phi,n,P_ratio_mean,P_ratio_se,P_ratio_half95,verdict,Z_diff_mean,Z_diff_se,g_diff_mean,g_diff_se\n")
             for phi, n, mean, se, half, word, zm, zse, gm, gse, _ in rows:
                 f.write("%.17g,%d,%.17g,%.17g,%.17g,%s,%.17g,%.17g,%.17g,%.17g\n" % (phi, n, mean, se, half, word, zm, zse, gm, gse))
     except OSError as e:
         raise InputError("%s: cannot write (%s)" % (path, e.strerror)) from None
     print("### %s vs %s (bound %g on |P ratio − 1|; seeds %s)\n" % (variant, base, bound, " ".join(map(str, common))))
-    print("| phi | n | P(%s)/P(%s) per seed | mean ± s.e. (95 %% half-width) | verdict | Z(%s) − Z(%s) | g/g_pred ratio |"
-          % (variant, base, variant, base))
+    print("| phi | n | P(%s)/P(%s) per seed | mean ± s.e. (95 %% half-width) | verdict | Z(%s) − Z(%s) | g/g_pred: %s − %s |"
+          % (variant, base, variant, base, variant, base))
     print("|---|---|---|---|---|---|---|")
     for phi, n, mean, se, half, word, zm, zse, gm, gse, ratio in rows:
-        print("| %g | %d | %s | %.3f ± %.3f (±%.3f) | %s | %+.4f ± %.4f | %.4f ± %.4f |"
+        print("| %g | %d | %s | %.3f ± %.3f (±%.3f) | %s | %+.4f ± %.4f | %+.4f ± %.4f |"
               % (phi, n, " ".join("%.3f" % r for r in ratio), mean, se, half, word, zm, zse, gm, gse))
     print("\n" + VERDICT_NOTE + "\n")
     return path

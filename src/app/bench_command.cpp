@@ -64,7 +64,7 @@ void add_bench_command(CLI::App& app) {
   cmd->add_option("--steps", o->steps, "timed steps (after 200 warm-up steps)")->check(CLI::PositiveNumber);
   cmd->add_option("--threads", o->threads, "OpenMP threads (0: OpenMP default)")->check(CLI::NonNegativeNumber);
   cmd->add_option("--cv", o->cv, "compression rate C_v")->check(CLI::PositiveNumber);
-  cmd->add_option("--skin", o->skin_r1, "Verlet skin in units of r1 (default: the workload's, 0.3 for an aggregate)")
+  cmd->add_option("--skin", o->skin_r1, "Verlet skin in units of r1 (default: the workload's: a checkpoint's own, the engine's 0.6 for an aggregate)")
       ->check(CLI::Range(1e-3, 1.999));
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->add_flag("--scalar-kernel", o->scalar_pass, "time the scalar reference contact pass instead of the vector one");

@@ -21,6 +21,14 @@ std::string duration(double s) {
   return fmt::format("{:.1f} h", s / 3600);
 }
 
+// Text from run.log or the lock file as the terminal shows it: control characters (an escape
+// sequence written into a log) as '?'.
+std::string printable(std::string s) {
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = '?';
+  return s;
+}
+
 std::string step_range(const Stint& s) {
   return s.last_step >= 0 ? fmt::format("steps {} -> {}", s.first_step, s.last_step) : fmt::format("from step {}", s.first_step);
 }
@@ -32,8 +40,8 @@ void print_history(const RunHistory& h) {
   for (std::size_t k = 0; k < h.stints.size(); ++k) {
     const Stint& s = h.stints[k];
     fmt::print("    {}. {} {} -> {} ({}), {}, {}; {}; {}{}\n", k + 1, s.kind, s.began.substr(0, 19), s.ended.substr(0, 19), duration(s.seconds),
-               step_range(s), s.ending, s.workers.empty() ? "threads not logged" : s.workers,
-               s.machine.empty() ? "machine not logged" : s.machine, s.version.empty() ? "" : "; dustdem " + s.version);
+               step_range(s), printable(s.ending), s.workers.empty() ? "threads not logged" : printable(s.workers),
+               s.machine.empty() ? "machine not logged" : printable(s.machine), s.version.empty() ? "" : "; dustdem " + printable(s.version));
   }
 }
 
@@ -61,7 +69,7 @@ void print_text(const RunStatus& st) {
   else
     fmt::print("  no valid checkpoint yet\n");
   if (!st.log_tail.empty()) fmt::print("  run.log ends:\n");
-  for (const auto& line : st.log_tail) fmt::print("    {}\n", line);
+  for (const auto& line : st.log_tail) fmt::print("    {}\n", printable(line));
   print_history(st.history);
   if (!st.resume_command.empty()) fmt::print("  continue with: {}\n", st.resume_command);
 }
@@ -75,10 +83,10 @@ std::string history_json(const RunHistory& h) {
     const Stint& s = h.stints[k];
     stints += fmt::format("{}{{\"kind\": {}, \"began\": {}, \"ended\": {}, \"seconds\": {}, \"first_step\": {}, \"last_step\": {}, "
                           "\"ending\": {}, \"workers\": {}, \"machine\": {}, \"version\": {}}}",
-                          k ? ", " : "", json_string(s.kind), json_string(s.began), json_string(s.ended), json_number(s.seconds), s.first_step,
-                          s.last_step >= 0 ? std::to_string(s.last_step) : "null", json_string(s.ending),
-                          s.workers.empty() ? "null" : json_string(s.workers), s.machine.empty() ? "null" : json_string(s.machine),
-                          s.version.empty() ? "null" : json_string(s.version));
+                          k ? ", " : "", json_text(s.kind), json_text(s.began), json_text(s.ended), json_number(s.seconds), s.first_step,
+                          s.last_step >= 0 ? std::to_string(s.last_step) : "null", json_text(s.ending),
+                          s.workers.empty() ? "null" : json_text(s.workers), s.machine.empty() ? "null" : json_text(s.machine),
+                          s.version.empty() ? "null" : json_text(s.version));
   }
   return fmt::format("\"history\": {{\"stints\": [{}], \"resumes\": {}, \"wall_seconds\": {}, \"failed_starts\": {}}}", stints,
                      h.resumes(), json_number(h.seconds), h.failed_starts);
@@ -87,18 +95,18 @@ std::string history_json(const RunHistory& h) {
 void print_json(const RunStatus& st) {
   const LockHolder& h = st.lock.holder;
   std::string tail;
-  for (std::size_t k = 0; k < st.log_tail.size(); ++k) tail += (k ? ", " : "") + json_string(st.log_tail[k]);
+  for (std::size_t k = 0; k < st.log_tail.size(); ++k) tail += (k ? ", " : "") + json_text(st.log_tail[k]);
   fmt::print(
       "{{\"run_dir\": {}, \"state\": {}, \"running\": {}, \"pid\": {}, \"host\": {}, \"since\": {}, \"phi\": {}, \"phi_stop\": {}, "
       "\"phi_from\": {}, \"step\": {}, \"steps_per_second\": {}, \"seconds_left\": {}, \"step_limit\": {}, \"checkpoint\": {}, "
       "\"checkpoint_step\": {}, \"checkpoint_age_seconds\": {}, \"log_tail\": [{}], \"resume_command\": {}, {}}}\n",
-      json_string(st.run_dir), json_string(to_string(st.state)), st.lock.held ? "true" : "false",
-      h.pid ? std::to_string(h.pid) : "null", h.pid ? json_string(h.host) : "null", h.pid ? json_string(h.since) : "null", known(st.phi),
-      json_number(st.phi_stop), st.phi_from.empty() ? "null" : json_string(st.phi_from), st.step, known(st.steps_per_s),
-      known(st.seconds_left), st.step_limit ? "true" : "false", st.checkpoint.empty() ? "null" : json_string(st.checkpoint),
+      json_text(st.run_dir), json_text(to_string(st.state)), st.lock.held ? "true" : "false",
+      h.pid ? std::to_string(h.pid) : "null", h.pid ? json_text(h.host) : "null", h.pid ? json_text(h.since) : "null", known(st.phi),
+      json_number(st.phi_stop), st.phi_from.empty() ? "null" : json_text(st.phi_from), st.step, known(st.steps_per_s),
+      known(st.seconds_left), st.step_limit ? "true" : "false", st.checkpoint.empty() ? "null" : json_text(st.checkpoint),
       st.checkpoint.empty() ? "null" : std::to_string(st.checkpoint_step),
       st.checkpoint.empty() ? "null" : json_number(st.checkpoint_age_s), tail,
-      st.resume_command.empty() ? "null" : json_string(st.resume_command), history_json(st.history));
+      st.resume_command.empty() ? "null" : json_text(st.resume_command), history_json(st.history));
 }
 
 }  // namespace

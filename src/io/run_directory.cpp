@@ -9,6 +9,7 @@
 #include <fstream>
 #include <iterator>
 #include <stdexcept>
+#include <string_view>
 
 #include <fmt/format.h>
 
@@ -34,10 +35,10 @@ bool RunDirectory::holds_results() const {
   return fs::exists(dir / "timeseries.csv") || fs::exists(dir / "checkpoints") || fs::exists(dir / "snapshots");
 }
 
-void RunDirectory::clear_results() const {
+void RunDirectory::clear_results(bool keep_log) const {
   for (const char* old : {"timeseries.csv", "kinetic_pressure.csv", "checkpoints", "snapshots", "config.json", "run.log", "run.xdmf", "analysis",
                           "analysis.partial", "analysis.old"})
-    fs::remove_all(fs::path(path_) / old);
+    if (!(keep_log && std::string_view(old) == "run.log")) fs::remove_all(fs::path(path_) / old);
 }
 
 void RunDirectory::create_root() const { fs::create_directories(path_); }

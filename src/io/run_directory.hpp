@@ -25,7 +25,9 @@ class RunDirectory {
   // A time series, checkpoints or snapshots are there.
   bool holds_results() const;
   // Removes every output of an earlier run (compress --force).
-  void clear_results() const;
+  // Removes every output of a run; `keep_log`: run.log stays (a start again continues it, so
+  // the stint that stopped before its first checkpoint stays in the run's history).
+  void clear_results(bool keep_log = false) const;
   // Creates the directory itself (the lock file lives in it).
   void create_root() const;
   // Creates the directory with its checkpoints/ and snapshots/ folders.

@@ -4,12 +4,16 @@
 #include <stdexcept>
 
 #include <fmt/format.h>
+#include <spdlog/pattern_formatter.h>
 #include <spdlog/spdlog.h>
 
 namespace dustdem {
 
 RunLog::RunLog(const std::string& path)
     : sink_(std::make_shared<spdlog::sinks::basic_file_sink_mt>(path, false)), file_only_("", sink_) {
+  // UTC stamps: a run chained over machines and seasons reads as one clock (run/run_history.cpp
+  // takes wall times from them).
+  sink_->set_formatter(std::make_unique<spdlog::pattern_formatter>("[%Y-%m-%d %H:%M:%S.%e] [%l] %v", spdlog::pattern_time_type::utc));
   auto logger = spdlog::default_logger();
   logger->sinks().push_back(sink_);
   // Every line reaches the disk at once (they are rare: progress every 30 s), so a full disk

@@ -218,7 +218,7 @@ void log_machine(const std::string& version) {
 }
 
 // start_run, with the run directory's lock taken here or (`held`) already by the caller.
-RunOutcome start_run_locked(const RunConfig& config, bool force, const std::string& note, const RunLock* held) {
+RunOutcome start_run_locked(const RunConfig& config, bool force, const std::string& note, const RunLock* held, bool keep_log = false) {
   config.validate();
   const RunDirectory dir(config.run_dir);
   const AggregateFile agg = read_aggregate_file(config.aggregate);
@@ -254,7 +254,7 @@ RunOutcome start_run_locked(const RunConfig& config, bool force, const std::stri
   if (!held) own_lock.emplace(RunLock::for_run(config.run_dir));
   if (dir.holds_results() && !force)
     throw std::runtime_error(fmt::format("{}: run directory already holds results (use --force to overwrite)", config.run_dir));
-  if (force) dir.clear_results();
+  if (force) dir.clear_results(keep_log);
   dir.create_layout();
   dir.write_config(cfg.to_json());
   RunLog log(dir.log_path());
@@ -347,7 +347,7 @@ RunOutcome start_again(const RunDirectory& dir, const std::string& json, const R
   return start_run_locked(cfg, true,
                           fmt::format("resume {}: no checkpoint yet (the run stopped before its first one): it starts again from step 0 "
                                       "as {} describes it", dir.path(), dir.config_path()),
-                          held);
+                          held, true);
 }
 
 // What rank 0 broadcasts instead of a checkpoint path when the run starts again: a NUL (no
@@ -382,6 +382,9 @@ RunOutcome resume_run(const std::string& run_dir, const ResumeOptions& options) 
   }
   const RunLock lock = RunLock::for_run(run_dir);
   RunLog log(dir.log_path());  // before the checkpoints are read: a fallback is logged there too
+  // Opens the stint in run.log (run/run_history.cpp): what follows until "resuming", a set-aside
+  // checkpoint or an error that ends this start, is this start's, not the previous process's.
+  spdlog::info("resume {}: opening the newest valid checkpoint", run_dir);
   return log.record_failure([&] {
     auto [used, data] = newest_checkpoint(dir, run_dir);
     comm.broadcast_from_0(used);

@@ -1,57 +1,69 @@
 #include "run/run_history.hpp"
 
-#include <cstdio>
+#include <algorithm>
+#include <charconv>
 #include <ctime>
 
 namespace dustdem {
 
 namespace {
 
-// spdlog's "[YYYY-MM-DD HH:MM:SS.mmm] [level] message": the timestamp, its seconds from the
-// epoch (the zone is the same for every line, so differences are right), and the message.
+// The run log's line "[YYYY-MM-DD HH:MM:SS.mmm] [level] message" (io/run_log.cpp; UTC since
+// 0.5.2, local time before — the same zone throughout a log on one machine): the stamp, its
+// seconds from the epoch, the level and the message. Anything else (a line cut off by a kill,
+// another program's) is not a line of the log.
 struct Line {
   bool ok = false;
   std::string stamp, level, message;
   double seconds = 0;
 };
 
+bool digits(const std::string& s, std::size_t from, std::size_t n, int& value) {
+  if (s.size() < from + n) return false;
+  const auto r = std::from_chars(s.data() + from, s.data() + from + n, value);
+  return r.ec == std::errc() && r.ptr == s.data() + from + n;
+}
+
 Line parse_line(const std::string& text) {
   Line l;
-  int year = 0, month = 0, day = 0, hour = 0, minute = 0;
-  double second = 0;
-  char level[16] = {};
-  int used = 0;
-  if (std::sscanf(text.c_str(), "[%d-%d-%d %d:%d:%lf] [%15[a-z]] %n", &year, &month, &day, &hour, &minute, &second, level, &used) != 7 ||
-      used == 0)
+  // Fixed width: [0] '[', date 1-10, ' ', time 12-23, ']' at 24, then " [level] ".
+  int year = 0, month = 0, day = 0, hour = 0, minute = 0, second = 0, milli = 0;
+  if (text.size() < 28 || text[0] != '[' || text[5] != '-' || text[8] != '-' || text[11] != ' ' || text[14] != ':' || text[17] != ':' ||
+      text[20] != '.' || text[24] != ']' || text[25] != ' ' || text[26] != '[')
     return l;
+  if (!digits(text, 1, 4, year) || !digits(text, 6, 2, month) || !digits(text, 9, 2, day) || !digits(text, 12, 2, hour) ||
+      !digits(text, 15, 2, minute) || !digits(text, 18, 2, second) || !digits(text, 21, 3, milli))
+    return l;
+  const std::size_t close = text.find("] ", 27);
+  if (close == std::string::npos || close - 27 > 16) return l;
   std::tm tm{};
   tm.tm_year = year - 1900;
   tm.tm_mon = month - 1;
   tm.tm_mday = day;
   tm.tm_hour = hour;
   tm.tm_min = minute;
-  l.seconds = static_cast<double>(::timegm(&tm)) + second;
-  l.stamp = text.substr(1, text.find(']') - 1);
-  l.level = level;
-  l.message = text.substr(static_cast<std::size_t>(used));
+  tm.tm_sec = second;
+  l.seconds = static_cast<double>(::timegm(&tm)) + 1e-3 * milli;
+  l.stamp = text.substr(1, 23);
+  l.level = text.substr(27, close - 27);
+  l.message = text.substr(close + 2);
   l.ok = true;
   return l;
 }
 
 bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
 
-// The integer after `key` in `s` (e.g. "step " in "... at step 42 (phi ..."), if there is one.
+// The integer after the last `key` in `s` (e.g. "(step " in "resuming DIR from CKPT (step 42, ...":
+// the last, since a path may hold the key too), if there is one.
 bool integer_after(const std::string& s, const std::string& key, std::int64_t& value) {
-  const std::size_t at = s.find(key);
+  const std::size_t at = s.rfind(key);
   if (at == std::string::npos) return false;
-  long long v = 0;
-  if (std::sscanf(s.c_str() + at + key.size(), "%lld", &v) != 1) return false;
-  value = v;
-  return true;
+  const char* from = s.data() + at + key.size();
+  return std::from_chars(from, s.data() + s.size(), value).ec == std::errc();
 }
 
-// Lines a resume writes before its "resuming" line (the checkpoint it had to set aside, a
-// temporary it removed): not the previous stint's, whose process is gone.
+// Lines a resume writes before its "resuming" line (a checkpoint set aside, a temporary removed);
+// logs before 0.5.2 have no opening line, and these are not the previous process's.
 bool before_a_start(const std::string& m) {
   return starts_with(m, "skipping unusable checkpoint") || m.find("a temporary checkpoint left by a writer that is gone") != std::string::npos;
 }
@@ -68,73 +80,101 @@ void read_machine_line(const std::string& m, Stint& s) {
   if (end != std::string::npos && rest.compare(end, 10, "; dustdem ") == 0) s.version = rest.substr(end + 10);
 }
 
+bool is_error(const Line& l) { return l.level == "error" || l.level == "critical"; }
+bool is_warning(const Line& l) { return l.level == "warning" || l.level == "warn"; }
+
 }  // namespace
 
 RunHistory run_history(const std::vector<std::string>& log_lines) {
   RunHistory h;
-  double began = 0;     // the current stint's first line [s from the epoch]
-  bool closed = true;   // the current stint has written its closing line (or there is none)
+  double began = 0;        // the current stint's first line [s from the epoch]
+  bool closed = true;      // the current stint has written its closing line (or there is none)
+  bool opening = false;    // the current stint is a resume that has not said "resuming" yet
+  const auto open = [&](const Line& l, const char* kind) {
+    if (!h.stints.empty() && !closed) h.stints.back().ending = "cut off";  // its process is gone
+    Stint s;
+    s.kind = kind;
+    s.began = s.ended = l.stamp;
+    began = l.seconds;
+    closed = false;
+    h.stints.push_back(s);
+  };
   for (const std::string& text : log_lines) {
     const Line l = parse_line(text);
-    if (!l.ok) continue;  // a line cut off by a kill, or not spdlog's
+    if (!l.ok) continue;
     const std::string& m = l.message;
-    // A stint starts at "dustdem V: compressing ..." or "resuming DIR from CKPT (step N, ...";
-    // a start again announces itself first ("resume DIR: no checkpoint yet ... starts again").
+    // A stint starts at: "resume DIR: opening the newest valid checkpoint" (0.5.2), then
+    // "resuming DIR from CKPT (step N, ..."; a start again's note "resume DIR: no checkpoint yet
+    // ... starts again from step 0", then "dustdem V: compressing ..."; or that compress line alone.
     const std::size_t compressing = m.find(": compressing ");
-    const bool again = l.level == "warn" && starts_with(m, "resume ") && m.find("starts again from step 0") != std::string::npos;
+    const bool opening_line = l.level == "info" && starts_with(m, "resume ") && m.find(": opening the newest valid checkpoint") != std::string::npos;
+    const bool again = is_warning(l) && starts_with(m, "resume ") && m.find("starts again from step 0") != std::string::npos;
     const bool compress = l.level == "info" && starts_with(m, "dustdem ") && compressing != std::string::npos;
-    const bool resume = l.level == "info" && starts_with(m, "resuming ") && m.find(" from ") != std::string::npos;
-    // The compress line of a start again belongs to the stint its note began.
-    const bool announced = compress && !h.stints.empty() && h.stints.back().kind == "start again" && h.stints.back().version.empty();
-    if (again || resume || (compress && !announced)) {
-      Stint s;
-      s.kind = again ? "start again" : resume ? "resume" : "compress";
-      if (resume) integer_after(m, " (step ", s.first_step);
-      s.last_step = resume ? s.first_step : -1;
-      s.began = l.stamp;
-      began = l.seconds;
-      closed = false;
-      h.stints.push_back(s);
+    const bool resuming = l.level == "info" && starts_with(m, "resuming ") && m.find(" from ") != std::string::npos;
+    const bool announced = !h.stints.empty() && !closed && ((compress && h.stints.back().kind == "start again" && h.stints.back().version.empty()) ||
+                                                            (resuming && opening));
+    if (opening_line) {
+      open(l, "resume");
+      opening = true;
+    } else if (again || ((compress || resuming) && !announced)) {
+      open(l, again ? "start again" : compress ? "compress" : "resume");
+      opening = false;
+    } else if (h.stints.empty() || (before_a_start(m) && !opening)) {
+      continue;
     }
-    if (h.stints.empty() || before_a_start(m)) continue;
     Stint& s = h.stints.back();
-    if (closed) {  // after the closing line: only a start that failed writes here
-      if (l.level == "error" || l.level == "critical") ++h.failed_starts;
+    if (closed) {  // after the closing line: only a start that failed before it opened writes here
+      if (is_error(l)) ++h.failed_starts;
       continue;
     }
     s.ended = l.stamp;
-    s.seconds = l.seconds - began;
+    s.seconds = std::max(0.0, l.seconds - began);  // a clock stepped back: no negative time
     std::int64_t step = 0;
     if (compress) {
       s.version = m.substr(8, compressing - 8);
+      s.first_step = 0;
+    } else if (resuming) {
+      opening = false;
+      integer_after(m, " (step ", s.first_step);
+      s.last_step = s.first_step;
     } else if (starts_with(m, "machine: ")) {
       read_machine_line(m, s);
     } else if (starts_with(m, "step ") && integer_after(m, "step ", step)) {
-      s.last_step = step;
+      s.last_step = std::max(s.last_step, step);
     } else if (m.find(" steps in ") != std::string::npos && m.find(" particle-steps/s on ") != std::string::npos) {
       std::int64_t ran = 0;
-      if (integer_after(m, "", ran)) s.last_step = s.first_step + ran;
+      if (std::from_chars(m.data(), m.data() + m.size(), ran).ec == std::errc()) s.last_step = std::max(s.last_step, s.first_step + ran);
       if (s.workers.empty()) s.workers = m.substr(m.find(" particle-steps/s on ") + 21);
     } else if (starts_with(m, "reached phi_stop")) {
       s.ending = "reached phi_stop";
-      if (integer_after(m, " at step ", step)) s.last_step = step;
+      if (integer_after(m, " at step ", step)) s.last_step = std::max(s.last_step, step);
       closed = true;
     } else if (starts_with(m, "stopped at the step limit")) {
-      s.ending = "step limit";
-      if (integer_after(m, "step limit ", step)) s.last_step = step;
+      s.ending = "step limit";  // a limit below the step it resumed at stops it where it was
+      if (integer_after(m, "step limit ", step)) s.last_step = std::max(s.last_step, step);
       closed = true;
     } else if (starts_with(m, "stopped by signal")) {
       std::int64_t signal = 0;
       integer_after(m, "signal ", signal);
       s.ending = "signal " + std::to_string(signal);
-      if (integer_after(m, " at step ", step)) s.last_step = step;
+      if (integer_after(m, " at step ", step)) s.last_step = std::max(s.last_step, step);
       closed = true;
-    } else if (l.level == "error" || l.level == "critical") {
+    } else if (is_error(l)) {
+      if (opening) {  // a resume that failed before it began: not a stint
+        h.stints.pop_back();
+        ++h.failed_starts;
+        opening = false;
+        closed = true;
+        continue;
+      }
       s.ending = "failed: " + m;
       closed = true;
     } else if (starts_with(m, "snapshot ") && integer_after(m, ", step ", step)) {
-      s.last_step = step;
+      s.last_step = std::max(s.last_step, step);
     }
+  }
+  if (!h.stints.empty() && opening) {  // opened, never said "resuming": the start is under way, or died there
+    h.stints.back().ending = "cut off";
   }
   for (Stint& s : h.stints) {
     if (s.ending.empty()) s.ending = "cut off";  // killed, or the machine went: no closing line

@@ -15,7 +15,8 @@ struct Stint {
   double seconds = 0;               // ended − began (a stint cut off: up to its last line)
   std::int64_t first_step = 0;      // the step it started from
   std::int64_t last_step = -1;      // the last step its lines name (−1: none)
-  std::string ending;               // "reached phi_stop", "step limit", "signal N", "failed: …" or "cut off"
+  std::string ending;               // "reached phi_stop", "step limit", "signal N", "failed: …", "cut off" (no closing
+                                    // line: killed, or the machine went), or "running" (set by dustdem status)
   std::string workers;              // "R rank(s) x T thread(s)" (or "T thread(s)" from older logs); "" if not logged
   std::string machine;              // "host H; CPU M" from its machine line; "" if not logged (before 0.5.2)
   std::string version;              // the dustdem version that ran it; "" if not logged
@@ -24,7 +25,7 @@ struct Stint {
 struct RunHistory {
   std::vector<Stint> stints;
   double seconds = 0;     // the stints' wall time, summed
-  int failed_starts = 0;  // resumes that failed before they began (an error after a closed stint)
+  int failed_starts = 0;  // resumes that failed before they began (an error before their "resuming" line)
   int resumes() const { return stints.empty() ? 0 : static_cast<int>(stints.size()) - 1; }
 };
 

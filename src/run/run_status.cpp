@@ -115,6 +115,8 @@ RunStatus read_run_status(const std::string& run_dir) {
 
   const std::vector<std::string> log = lines_of(read_text(dir / "run.log"));
   st.history = run_history(log);
+  if (st.lock.held && !st.history.stints.empty() && st.history.stints.back().ending == "cut off")
+    st.history.stints.back().ending = "running";  // its process holds the lock: not cut off, going
   st.log_tail.assign(log.end() - static_cast<std::ptrdiff_t>(std::min<std::size_t>(5, log.size())), log.end());
   Progress p;
   if (newest_progress(log, p)) {
