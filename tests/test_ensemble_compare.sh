@@ -6,7 +6,7 @@
 # four variants on the same blocks, each seed's P multiplied by (1 + ρ_i), Z shifted by ζ_i and
 # g/g_pred by γ_i:
 #   close: ρ = ( 0.01, −0.01,  0.02,  0.00)  → mean 1.005, s.e. 0.00645, 95 % ±0.0205: within 0.10
-#          (and its seed 1 stops early, at φ = 0.283: out of the comparison above that)
+#          (and its seed 1 stops early, at φ = 0.275: out of the comparison above its last block)
 #   noisy: ρ = (−0.20,  0.20,  0.10, −0.10)  → mean 1.000, s.e. 0.0913,  95 % ±0.291:  not resolved
 #   far:   ρ = ( 0.30,  0.35,  0.25,  0.30)  → mean 1.300, s.e. 0.0204,  95 % ±0.065:  OUTSIDE
 #   near:  ρ = ( 0.04,  0.05,  0.06,  0.05)  → mean 1.050, s.e. 0.0041,  95 % ±0.013 against
@@ -35,7 +35,7 @@ VARIANTS = {  # ρ (P), ζ (Z), γ (g/g_pred), bound, verdict
     "noisy": ((-0.2, 0.2, 0.1, -0.1), (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0.10, "not resolved"),
     "far": ((0.3, 0.35, 0.25, 0.3), (-0.1, -0.2, -0.1, -0.3), (0.1, 0.1, 0.2, 0.1), 0.10, "OUTSIDE"),
     "near": ((0.04, 0.05, 0.06, 0.05), (0.0, 0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0), 0.06, "not resolved (≠ 1)")}
-LAST = {"base": (0.3, 0.3, 0.3, 0.2), "close": (0.283, 0.3, 0.3, 0.2)}
+LAST = {"base": (0.3, 0.3, 0.3, 0.2), "close": (0.275, 0.3, 0.3, 0.2)}
 T95 = {1: 12.706, 2: 4.303, 3: 3.182}  # two-sided 95 % Student t quantiles (published tables)
 
 
@@ -116,8 +116,9 @@ fi
 grep -q "^| 0.1 | 4 | 1.300 1.350 1.250 1.300 | 1.300 ± 0.020 (±0.065) | OUTSIDE |" compare.stdout ||
   fail "the Markdown row of far at phi 0.1 is not as expected: $(grep '^| 0.1 ' compare.stdout | tail -1)"
 
-# A seed whose variant stopped inside the window (close, seed 1, at 0.283; the window at 0.27
-# reaches 0.2835): both runs are read over [0.2565, 0.2779], so its ratio is exactly 1.01.
+# A seed whose variant stopped inside the window (close, seed 1, at 0.275; the window at 0.27
+# reaches 0.2835, the base has blocks to 0.2784 in it): both runs are read over [0.2565, 0.2729],
+# so its ratio is exactly 1.01 (each run over its own blocks would give 0.989).
 /usr/bin/python3 "$compare" ens --variant close:0.10 --phi 0.27 -o early > early.stdout 2>&1 || fail "early stop: exit $?: $(tail -2 early.stdout)"
 grep -q "^| 0.27 | 3 | 1.010 0.990 1.020 | 1.007 ± 0.009" early.stdout || fail "early stop: $(grep '^| 0.27' early.stdout)"
 /usr/bin/python3 - early/close_vs_base.csv <<'PY' || fail "early stop: the ratio of seed 1 is biased: $(tail -1 early/close_vs_base.csv)"

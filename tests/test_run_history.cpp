@@ -173,3 +173,40 @@ TEST_CASE("status --json text: bytes that are not UTF-8 become U+FFFD, UTF-8 sta
   CHECK(valid_utf8("ab\xe2\x82") == "ab" + r + r);         // cut short
   CHECK(json_text("a\x1b[2J\xff") == "\"a\\u001b[2J" + r + "\"");
 }
+
+TEST_CASE("run history: a resume that dies before 'resuming', an old log's failed resume, and the lock holder's stint") {
+  const std::string compress = "[2026-12-16 10:00:00.000] [info] dustdem 0.5.2: compressing /a (8 monomers, seed 1) into /r";
+  const std::string progress = "[2026-12-16 10:10:00.000] [info] step 100 phi 0.1 P 1 Pa Z 2 | 1 steps/s 1 particle-steps/s | ETA 1.0 h";
+  // Killed while it read the checkpoints (or, under mpirun, another rank failed): opened, never resumed.
+  const RunHistory dead = run_history({compress, progress, "[2026-12-16 11:00:00.000] [info] resume /r: opening the newest valid checkpoint",
+                                       "[2026-12-16 12:00:00.000] [info] resume /r: opening the newest valid checkpoint",
+                                       "[2026-12-16 12:00:01.000] [info] resuming /r from /r/checkpoints/ckpt_90.h5 (step 90, phi = 0.1) to phi_stop = 0.3",
+                                       "[2026-12-16 12:30:00.000] [info] reached phi_stop = 0.3 at step 500 (phi = 0.30000)"});
+  REQUIRE(dead.stints.size() == 2);
+  CHECK(dead.failed_starts == 1);
+  CHECK(dead.resumes() == 1);
+  CHECK(dead.stints[1].first_step == 90);
+  CHECK(dead.stints[1].ending == "reached phi_stop");
+  // The same opening last in the log: dropped without a lock holder, "starting" with one that
+  // took the lock before it; before the holder's lock the stint is a dead process's.
+  const std::vector<std::string> opened = {compress, progress, "[2026-12-16 11:00:00.000] [info] resume /r: opening the newest valid checkpoint"};
+  const double eleven = 1797418800.0;  // 2026-12-16 11:00:00 UTC
+  const RunHistory gone = run_history(opened);
+  CHECK(gone.stints.size() == 1);
+  CHECK(gone.failed_starts == 1);
+  CHECK(gone.stints[0].ending == "cut off");
+  const RunHistory starting = run_history(opened, eleven - 1);
+  REQUIRE(starting.stints.size() == 2);
+  CHECK(starting.stints[1].ending == "starting");
+  CHECK(starting.failed_starts == 0);
+  CHECK(run_history({compress, progress}, eleven - 3600 - 1).stints[0].ending == "running");
+  CHECK(run_history({compress, progress}, eleven).stints[0].ending == "cut off");  // the holder has written nothing yet
+  // A log from before the opening line (0.4): a resume that set its checkpoints aside and failed.
+  const RunHistory old = run_history({compress, progress,
+                                      "[2026-12-16 11:00:00.000] [warning] skipping unusable checkpoint (cut); renamed to /r/checkpoints/ckpt_90.h5.corrupt",
+                                      "[2026-12-16 11:00:00.000] [error] /r: no valid checkpoint (all 1 are corrupt)"});
+  REQUIRE(old.stints.size() == 1);
+  CHECK(old.failed_starts == 1);
+  CHECK(old.stints[0].ending == "cut off");
+  CHECK(old.stints[0].seconds == doctest::Approx(600.0).epsilon(1e-12));
+}

@@ -85,12 +85,20 @@ bool is_warning(const Line& l) { return l.level == "warning" || l.level == "warn
 
 }  // namespace
 
-RunHistory run_history(const std::vector<std::string>& log_lines) {
+RunHistory run_history(const std::vector<std::string>& log_lines, double held_since) {
   RunHistory h;
   double began = 0;        // the current stint's first line [s from the epoch]
   bool closed = true;      // the current stint has written its closing line (or there is none)
   bool opening = false;    // the current stint is a resume that has not said "resuming" yet
+  bool set_aside = false;  // a pre-0.5.2 resume's first lines (no opening line) were seen: an error next is its
+  const auto drop_opening = [&] {  // a resume that died or failed before "resuming": not a stint
+    h.stints.pop_back();
+    ++h.failed_starts;
+    opening = false;
+    closed = true;
+  };
   const auto open = [&](const Line& l, const char* kind) {
+    if (opening) drop_opening();
     if (!h.stints.empty() && !closed) h.stints.back().ending = "cut off";  // its process is gone
     Stint s;
     s.kind = kind;
@@ -119,11 +127,16 @@ RunHistory run_history(const std::vector<std::string>& log_lines) {
     } else if (again || ((compress || resuming) && !announced)) {
       open(l, again ? "start again" : compress ? "compress" : "resume");
       opening = false;
-    } else if (h.stints.empty() || (before_a_start(m) && !opening)) {
+    } else if (h.stints.empty()) {
+      continue;
+    } else if (before_a_start(m) && !opening) {
+      set_aside = true;
       continue;
     }
+    const bool after_set_aside = set_aside;
+    set_aside = false;
     Stint& s = h.stints.back();
-    if (closed) {  // after the closing line: only a start that failed before it opened writes here
+    if (closed || (after_set_aside && is_error(l))) {  // only a start that failed before it opened writes here
       if (is_error(l)) ++h.failed_starts;
       continue;
     }
@@ -161,10 +174,7 @@ RunHistory run_history(const std::vector<std::string>& log_lines) {
       closed = true;
     } else if (is_error(l)) {
       if (opening) {  // a resume that failed before it began: not a stint
-        h.stints.pop_back();
-        ++h.failed_starts;
-        opening = false;
-        closed = true;
+        drop_opening();
         continue;
       }
       s.ending = "failed: " + m;
@@ -173,9 +183,11 @@ RunHistory run_history(const std::vector<std::string>& log_lines) {
       s.last_step = std::max(s.last_step, step);
     }
   }
-  if (!h.stints.empty() && opening) {  // opened, never said "resuming": the start is under way, or died there
-    h.stints.back().ending = "cut off";
-  }
+  // The last stint: the lock holder's if begun since it took the lock (2 s for the clocks of
+  // the stamp and the lock file), else its process is gone.
+  const bool holders = !h.stints.empty() && !closed && held_since > 0 && began >= held_since - 2;
+  if (opening && !holders) drop_opening();
+  else if (holders) h.stints.back().ending = opening ? "starting" : "running";
   for (Stint& s : h.stints) {
     if (s.ending.empty()) s.ending = "cut off";  // killed, or the machine went: no closing line
     h.seconds += s.seconds;

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
@@ -59,10 +60,24 @@ bool parse_progress(const std::string& line, Progress& p) {
 // one from before a restart describes a process that is gone.
 bool newest_progress(const std::vector<std::string>& log, Progress& out) {
   for (auto it = log.rbegin(); it != log.rend(); ++it) {
-    if (it->find("] resuming ") != std::string::npos || it->find(": compressing ") != std::string::npos) return false;
+    // A start (a resume's opening line, a start again's note, resuming, compressing): older
+    // lines are a process that is gone.
+    if (it->find("] resuming ") != std::string::npos || it->find(": compressing ") != std::string::npos ||
+        it->find(": opening the newest valid checkpoint") != std::string::npos || it->find("starts again from step 0") != std::string::npos)
+      return false;
     if (parse_progress(*it, out)) return true;
   }
   return false;
+}
+
+// The lock file's "YYYY-MM-DDTHH:MM:SSZ" as seconds from the epoch; 1 (long ago: every stint
+// is then after it) if it does not read as one.
+double utc_seconds(const std::string& iso) {
+  std::tm tm{};
+  if (std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%dZ", &tm.tm_year, &tm.tm_mon, &tm.tm_mday, &tm.tm_hour, &tm.tm_min, &tm.tm_sec) != 6) return 1;
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  return static_cast<double>(::timegm(&tm));
 }
 
 }  // namespace
@@ -114,9 +129,7 @@ RunStatus read_run_status(const std::string& run_dir) {
   st.max_steps = cfg.max_steps;
 
   const std::vector<std::string> log = lines_of(read_text(dir / "run.log"));
-  st.history = run_history(log);
-  if (st.lock.held && !st.history.stints.empty() && st.history.stints.back().ending == "cut off")
-    st.history.stints.back().ending = "running";  // its process holds the lock: not cut off, going
+  st.history = run_history(log, st.lock.held ? utc_seconds(st.lock.holder.since) : 0.0);
   st.log_tail.assign(log.end() - static_cast<std::ptrdiff_t>(std::min<std::size_t>(5, log.size())), log.end());
   Progress p;
   if (newest_progress(log, p)) {
