@@ -40,31 +40,24 @@ from strict_csv import InputError  # noqa: E402
 DEFAULT_PHIS = "0.05,0.1,0.15,0.2,0.25,0.29"
 
 
-QUANTITIES = ("P", "Z", "g_over_g_pred")
+QUANTITIES = tuple(q for q, *_ in ensemble_pool.QUANTITIES)  # the block quantities of series.csv
 
 
 def seeds_of(out, setting):
     path = os.path.join(out, setting)
     if not os.path.isdir(path):
         raise InputError("%s: no such setting folder" % path)
-    try:
-        entries = sorted(os.listdir(path))
-    except OSError as e:
-        raise InputError("%s: cannot list (%s)" % (path, e.strerror)) from None
     seeds = {}
-    for entry in entries:
-        m = ensemble_pool.SEED_DIR.fullmatch(entry)
-        if m and os.path.isdir(os.path.join(path, entry)):
-            number = int(m.group(1))
-            if number in seeds:
-                raise InputError("%s: %s and %s are both seed %d" % (path, os.path.basename(seeds[number].dir), entry, number))
-            seed = ensemble_pool.Seed(os.path.join(path, entry), number)
-            for q in QUANTITIES:
-                bad = np.flatnonzero(~np.isfinite(seed.series[q]))
-                if len(bad):
-                    raise InputError("%s: line %d, column '%s': %r is not a finite number"
-                                     % (os.path.join(seed.dir, "analysis", "series.csv"), bad[0] + 2, q, seed.series[q][bad[0]]))
-            seeds[number] = seed
+    for number, run_dir in ensemble_pool.seed_dirs(path):
+        if number in seeds:
+            raise InputError("%s: %s and %s are both seed %d" % (path, os.path.basename(seeds[number].dir), os.path.basename(run_dir), number))
+        seed = ensemble_pool.Seed(run_dir, number)
+        for q in QUANTITIES:
+            bad = np.flatnonzero(~np.isfinite(seed.series[q]))
+            if len(bad):
+                raise InputError("%s: line %d, column '%s': %r is not a finite number"
+                                 % (os.path.join(seed.dir, "analysis", "series.csv"), bad[0] + 2, q, seed.series[q][bad[0]]))
+        seeds[number] = seed
     return seeds
 
 

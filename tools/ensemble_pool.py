@@ -147,12 +147,22 @@ def positive(y):
     return y
 
 
-def pool_setting(name, setting_dir, out, points):
-    seeds = []
-    for entry in sorted(os.listdir(setting_dir)):
+def seed_dirs(setting_dir):
+    """[(seed number, run directory)] of the seed_<S>/ folders of a setting, in name order."""
+    try:
+        entries = sorted(os.listdir(setting_dir))
+    except OSError as e:
+        raise InputError("%s: cannot list (%s)" % (setting_dir, e.strerror)) from None
+    found = []
+    for entry in entries:
         m = SEED_DIR.fullmatch(entry)
         if m and os.path.isdir(os.path.join(setting_dir, entry)):
-            seeds.append(Seed(os.path.join(setting_dir, entry), int(m.group(1))))
+            found.append((int(m.group(1)), os.path.join(setting_dir, entry)))
+    return found
+
+
+def pool_setting(name, setting_dir, out, points):
+    seeds = [Seed(run_dir, number) for number, run_dir in seed_dirs(setting_dir)]
     seeds.sort(key=lambda s: s.seed)
     if len(seeds) < 2:
         raise InputError("%s: %d seed run(s); pooling needs at least two" % (setting_dir, len(seeds)))

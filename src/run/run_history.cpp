@@ -83,7 +83,33 @@ void read_machine_line(const std::string& m, Stint& s) {
 bool is_error(const Line& l) { return l.level == "error" || l.level == "critical"; }
 bool is_warning(const Line& l) { return l.level == "warning" || l.level == "warn"; }
 
+// The lines a process writes as it starts on a run. A stint starts at: "resume DIR: opening the
+// newest valid checkpoint" (0.5.2), then "resuming DIR from CKPT (step N, ..."; a start again's
+// note "resume DIR: no checkpoint yet ... starts again from step 0", then "dustdem V:
+// compressing ..."; or that compress line alone.
+struct StartMarks {
+  std::size_t compressing = std::string::npos;  // where ": compressing " is in the message
+  bool opening = false, again = false, compress = false, resuming = false;
+  bool any() const { return opening || again || compress || resuming; }
+};
+
+StartMarks start_marks(const Line& l) {
+  const std::string& m = l.message;
+  StartMarks k;
+  k.compressing = m.find(": compressing ");
+  k.opening = l.level == "info" && starts_with(m, "resume ") && m.find(": opening the newest valid checkpoint") != std::string::npos;
+  k.again = is_warning(l) && starts_with(m, "resume ") && m.find("starts again from step 0") != std::string::npos;
+  k.compress = l.level == "info" && starts_with(m, "dustdem ") && k.compressing != std::string::npos;
+  k.resuming = l.level == "info" && starts_with(m, "resuming ") && m.find(" from ") != std::string::npos;
+  return k;
+}
+
 }  // namespace
+
+bool written_at_a_start(const std::string& log_line) {
+  const Line l = parse_line(log_line);
+  return l.ok && start_marks(l).any();
+}
 
 RunHistory run_history(const std::vector<std::string>& log_lines, double held_since) {
   RunHistory h;
@@ -111,14 +137,9 @@ RunHistory run_history(const std::vector<std::string>& log_lines, double held_si
     const Line l = parse_line(text);
     if (!l.ok) continue;
     const std::string& m = l.message;
-    // A stint starts at: "resume DIR: opening the newest valid checkpoint" (0.5.2), then
-    // "resuming DIR from CKPT (step N, ..."; a start again's note "resume DIR: no checkpoint yet
-    // ... starts again from step 0", then "dustdem V: compressing ..."; or that compress line alone.
-    const std::size_t compressing = m.find(": compressing ");
-    const bool opening_line = l.level == "info" && starts_with(m, "resume ") && m.find(": opening the newest valid checkpoint") != std::string::npos;
-    const bool again = is_warning(l) && starts_with(m, "resume ") && m.find("starts again from step 0") != std::string::npos;
-    const bool compress = l.level == "info" && starts_with(m, "dustdem ") && compressing != std::string::npos;
-    const bool resuming = l.level == "info" && starts_with(m, "resuming ") && m.find(" from ") != std::string::npos;
+    const StartMarks start = start_marks(l);
+    const std::size_t compressing = start.compressing;
+    const bool opening_line = start.opening, again = start.again, compress = start.compress, resuming = start.resuming;
     const bool announced = !h.stints.empty() && !closed && ((compress && h.stints.back().kind == "start again" && h.stints.back().version.empty()) ||
                                                             (resuming && opening));
     if (opening_line) {

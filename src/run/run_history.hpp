@@ -35,4 +35,8 @@ struct RunHistory {
 // that died before it began, counted in failed_starts, not a stint.
 RunHistory run_history(const std::vector<std::string>& log_lines, double held_since = 0);
 
+// A line a process writes as it starts on the run (a resume's opening line, "resuming", a start
+// again's note, "compressing"): what run.log says before it is a process that is gone.
+bool written_at_a_start(const std::string& log_line);
+
 }  // namespace dustdem

@@ -60,11 +60,7 @@ bool parse_progress(const std::string& line, Progress& p) {
 // one from before a restart describes a process that is gone.
 bool newest_progress(const std::vector<std::string>& log, Progress& out) {
   for (auto it = log.rbegin(); it != log.rend(); ++it) {
-    // A start (a resume's opening line, a start again's note, resuming, compressing): older
-    // lines are a process that is gone.
-    if (it->find("] resuming ") != std::string::npos || it->find(": compressing ") != std::string::npos ||
-        it->find(": opening the newest valid checkpoint") != std::string::npos || it->find("starts again from step 0") != std::string::npos)
-      return false;
+    if (written_at_a_start(*it)) return false;  // older lines are a process that is gone
     if (parse_progress(*it, out)) return true;
   }
   return false;
