@@ -41,16 +41,17 @@ struct LaneOutput {
 template <class V>
 [[gnu::always_inline]] inline void move_pointers_lanes(typename V::mask_type& active, const Vec3Lanes<V>& u, double u_crit, double two_ell,
                                                        double s, Vec3Lanes<V>& n_i, Vec3Lanes<V>& n_j) {
-  const Vec3Lanes<V> c = (1.0 - u_crit / stdx::sqrt(dot(u, u))) * u;
-  const V cn = stdx::sqrt(dot(c, c));
+  const V uu = dot(u, u), un = stdx::sqrt(uu);
+  const V cn = un - u_crit;
   active = active && cn > 0.0;
-  const Vec3Lanes<V> ch = (1.0 / cn) * c;
-  const V ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
-  const V aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
-  const Vec3Lanes<V> mi = n_i - (ai / two_ell) * c, mj = n_j + (s * aj / two_ell) * c;
-  const Vec3Lanes<V> new_i = (1.0 / stdx::sqrt(dot(mi, mi))) * mi, new_j = (1.0 / stdx::sqrt(dot(mj, mj))) * mj;
-  where3(active, n_i, new_i);
-  where3(active, n_j, new_j);
+  const V gi = dot(n_i, u), gj = dot(n_j, u);
+  const V Di = uu - gi * gi, Dj = uu - gj * gj;
+  const V k = (cn * un) / (two_ell * (Di * Dj));
+  const Vec3Lanes<V> mi = n_i - (k * Dj) * u, mj = n_j + (s * k * Di) * u;
+  const V li = stdx::sqrt(dot(mi, mi)), lj = stdx::sqrt(dot(mj, mj));
+  const V inv = 1.0 / (li * lj);
+  where3(active, n_i, (lj * inv) * mi);
+  where3(active, n_j, (li * inv) * mj);
 }
 
 // tangential::apply_inelastic_limits in the lanes of `active` (MODEL §4.5): sliding, then

@@ -45,15 +45,23 @@ namespace detail {
 // MODEL §4.5 pointer move for a displacement u past its limit u_crit: c = (1 − u_crit/|u|) u,
 // n_i ← normalize(n_i − α_i c/(2ℓ)), n_j ← normalize(n_j + s α_j c/(2ℓ)), α = 1/(1 − (n·ĉ)²).
 // s = +1 (sliding: opposite moves) or −1 (rolling: same moves). False when |c| is zero.
+// Written with 3 roots and 2 divisions instead of the formula's 4 and 8 (this runs for a third
+// of the contacts of a compressed state every step): ĉ = u/|u| and |c| = |u| − u_crit, so
+// α_i c/(2ℓ) = k D_j u with D = |u|² − (n·u)² and k = |c| |u| /(2ℓ D_i D_j) (one division
+// for both α), and the two normalizations share one division. lanes::move_pointers_lanes
+// repeats these operations in this order.
 inline bool move_pointers(Vec3 u, double u_crit, double two_ell, double s, Vec3& n_i, Vec3& n_j) {
-  const Vec3 c = (1.0 - u_crit / norm(u)) * u;
-  const double cn = norm(c);
+  const double uu = dot(u, u), un = std::sqrt(uu);
+  const double cn = un - u_crit;
   if (!(cn > 0.0)) return false;
-  const Vec3 ch = (1.0 / cn) * c;
-  const double ai = 1.0 / (1.0 - dot(n_i, ch) * dot(n_i, ch));
-  const double aj = 1.0 / (1.0 - dot(n_j, ch) * dot(n_j, ch));
-  n_i = normalized(n_i - (ai / two_ell) * c);
-  n_j = normalized(n_j + (s * aj / two_ell) * c);
+  const double gi = dot(n_i, u), gj = dot(n_j, u);
+  const double Di = uu - gi * gi, Dj = uu - gj * gj;
+  const double k = (cn * un) / (two_ell * (Di * Dj));
+  const Vec3 mi = n_i - (k * Dj) * u, mj = n_j + (s * k * Di) * u;
+  const double li = norm(mi), lj = norm(mj);
+  const double inv = 1.0 / (li * lj);
+  n_i = (lj * inv) * mi;
+  n_j = (li * inv) * mj;
   return true;
 }
 }  // namespace detail
