@@ -80,3 +80,7 @@ fi
 for ckpt in "$comp"/checkpoints/ckpt_789801.h5 "$comp"/checkpoints/ckpt_972903.h5; do
   for t in 1 2; do "$dustdem" bench --checkpoint "$ckpt" --steps 1000 --threads $t; done
 done
+
+echo "== cost per particle-step at phi = 0.3 against the start (alternated, 2 threads)"
+[ -f "$cache/agg_16384_s11.h5" ] || "$dustdem" aggregate --n 16384 --seed 11 -o "$cache/agg_16384_s11.h5" --force > /dev/null 2>&1
+bash bench/compare_workloads.sh "$dustdem" "$cache/agg_16384_s11.h5" "$comp/checkpoints/ckpt_972903.h5" 2 5 800
