@@ -174,14 +174,22 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     std::int64_t done = begin;
     for (std::int64_t g = begin; g < end;) {
       const bool partial = g < done || g + kLanes > n_live;
-      // End b of a slot is the particle's neighbour in space, not in memory: its record is
-      // fetched two groups ahead (in a compressed state most of them miss the L2 cache).
-      if (g + 3 * kLanes <= end)
+      // Two groups ahead: end b's record (end b of a slot is the particle's neighbour in space,
+      // not in memory; in a compressed state most of them miss the L2 cache), and the lines of
+      // the 23 slot streams read and written here, which the hardware prefetcher does not keep
+      // up with (measured: 1.11x at phi = 0.3, 1.03x at the start; 4 groups ahead or the state
+      // streams alone gained nothing).
+      if (g + 3 * kLanes <= end) {
         for (std::int64_t i = 2 * kLanes; i < 3 * kLanes; ++i) {
           const double* r = rec + static_cast<std::ptrdiff_t>(cb[g + i]) * lanes::kPackedStride;
           __builtin_prefetch(r);
           __builtin_prefetch(r + 8);
         }
+        const std::int64_t h = g + 2 * kLanes;
+        for (const double* q : {bax + h, bay + h, baz + h, bbx + h, bby + h, bbz + h, phi + h, npx + h, npy + h, npz + h, ofx + h, ofy + h,
+                                ofz + h, otax + h, otay + h, otaz + h, otbx + h, otby + h, otbz + h, od + h, ox + h, ofn + h, ofd + h})
+          __builtin_prefetch(q, 1);
+      }
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + g), pb = lanes::load_particles<V>(rec, cb + g);
       // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
       const lanes::Vec3Lanes<V> dx = pa.x - pb.x;
