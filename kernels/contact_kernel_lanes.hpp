@@ -37,16 +37,17 @@ struct LaneOutput {
 };
 
 // tangential::detail::move_pointers in the lanes of `active`: the pointers move so the
-// displacement u sits at u_crit; lanes where |c| is zero are dropped from `active`.
+// displacement u sits at u_crit; lanes it leaves unmoved (|c| not positive or k not finite)
+// are dropped from `active`.
 template <class V>
 [[gnu::always_inline]] inline void move_pointers_lanes(typename V::mask_type& active, const Vec3Lanes<V>& u, double u_crit, double two_ell,
                                                        double s, Vec3Lanes<V>& n_i, Vec3Lanes<V>& n_j) {
   const V uu = dot(u, u), un = stdx::sqrt(uu);
   const V cn = un - u_crit;
-  active = active && cn > 0.0;
   const V gi = dot(n_i, u), gj = dot(n_j, u);
   const V Di = uu - gi * gi, Dj = uu - gj * gj;
   const V k = (cn * un) / (two_ell * (Di * Dj));
+  active = active && cn > 0.0 && k < std::numeric_limits<double>::infinity();
   const Vec3Lanes<V> mi = n_i - (k * Dj) * u, mj = n_j + (s * k * Di) * u;
   const V li = stdx::sqrt(dot(mi, mi)), lj = stdx::sqrt(dot(mj, mj));
   const V inv = 1.0 / (li * lj);

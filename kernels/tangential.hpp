@@ -2,6 +2,8 @@
 // Rolling, sliding and twisting springs with their inelastic limits (MODEL §4, Wada et al.
 // 2007). Pure functions of the contact pointers n_i, n_j (lab frame, unit vectors from each
 // centre to the contact point), the normal n_c (unit, from j to i) and the twist angle φ.
+#include <limits>
+
 #include "vec3.hpp"
 
 namespace dustdem::tangential {
@@ -44,7 +46,10 @@ struct Dissipation {
 namespace detail {
 // MODEL §4.5 pointer move for a displacement u past its limit u_crit: c = (1 − u_crit/|u|) u,
 // n_i ← normalize(n_i − α_i c/(2ℓ)), n_j ← normalize(n_j + s α_j c/(2ℓ)), α = 1/(1 − (n·ĉ)²).
-// s = +1 (sliding: opposite moves) or −1 (rolling: same moves). False when |c| is zero.
+// s = +1 (sliding: opposite moves) or −1 (rolling: same moves). False when |c| = |u| − u_crit
+// is not positive (to rounding, |u| ≤ u_crit), or when k below is not finite (D_i D_j = 0:
+// n ∥ u, or |u|⁴ underflowing for |u| below ~1e-77 m; α is not defined there, and a move of
+// |c|/(2ℓ) < 1e-70 would not change a unit vector anyway).
 // Written with 3 roots and 2 divisions instead of the formula's 4 and 8 (this runs for a third
 // of the contacts of a compressed state every step): ĉ = u/|u| and |c| = |u| − u_crit, so
 // α_i c/(2ℓ) = k D_j u with D = |u|² − (n·u)² and k = |c| |u| /(2ℓ D_i D_j) (one division
@@ -57,6 +62,7 @@ inline bool move_pointers(Vec3 u, double u_crit, double two_ell, double s, Vec3&
   const double gi = dot(n_i, u), gj = dot(n_j, u);
   const double Di = uu - gi * gi, Dj = uu - gj * gj;
   const double k = (cn * un) / (two_ell * (Di * Dj));
+  if (!(k < std::numeric_limits<double>::infinity())) return false;
   const Vec3 mi = n_i - (k * Dj) * u, mj = n_j + (s * k * Di) * u;
   const double li = norm(mi), lj = norm(mj);
   const double inv = 1.0 / (li * lj);

@@ -192,3 +192,20 @@ TEST_CASE("small-angle quaternion step equals the exact axis-angle rotation up t
   }
   CHECK_FALSE(is_small_rotation(0.21 * 0.21, 1.0));
 }
+
+TEST_CASE("the pointer move leaves the pointers alone where alpha is undefined (MODEL §4.5 robustness)") {
+  // Past the limit by a displacement so small that |u|⁴ underflows (u_crit = 0): D_i D_j is 0,
+  // α undefined; the move is skipped instead of writing NaN pointers.
+  const Vec3 n_i = normalized(Vec3{0.01, 0.0, -1.0}), n_j = normalized(Vec3{0.0, 0.01, 1.0});
+  Vec3 a = n_i, b = n_j;
+  CHECK_FALSE(tangential::detail::move_pointers(Vec3{1e-80, 0.0, 0.0}, 0.0, 1e-7, -1.0, a, b));
+  CHECK(a.x == n_i.x); CHECK(a.y == n_i.y); CHECK(a.z == n_i.z);
+  CHECK(b.x == n_j.x); CHECK(b.y == n_j.y); CHECK(b.z == n_j.z);
+  // At |u| = u_crit exactly nothing moves either; just past it the pointers move and stay unit.
+  CHECK_FALSE(tangential::detail::move_pointers(Vec3{1e-9, 0.0, 0.0}, 1e-9, 1e-7, -1.0, a, b));
+  CHECK(tangential::detail::move_pointers(Vec3{2e-9, 0.0, 0.0}, 1e-9, 1e-7, -1.0, a, b));
+  CHECK(norm(a) == doctest::Approx(1.0).epsilon(1e-15));
+  CHECK(norm(b) == doctest::Approx(1.0).epsilon(1e-15));
+  CHECK(a.x < n_i.x);  // rolling: both pointers move against u
+  CHECK(b.x < n_j.x);
+}

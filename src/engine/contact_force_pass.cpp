@@ -177,8 +177,8 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
       // Two groups ahead: end b's record (end b of a slot is the particle's neighbour in space,
       // not in memory; in a compressed state most of them miss the L2 cache), and the lines of
       // the 23 slot streams read and written here, which the hardware prefetcher does not keep
-      // up with (measured: 1.11x at phi = 0.3, 1.03x at the start; 4 groups ahead or the state
-      // streams alone gained nothing).
+      // up with (measured: 1.11x at phi = 0.3 on 1 thread; the start and phi = 0.1 unchanged
+      // within the noise; 4 groups ahead or the state streams alone gained nothing).
       if (g + 3 * kLanes <= end) {
         for (std::int64_t i = 2 * kLanes; i < 3 * kLanes; ++i) {
           const double* r = rec + static_cast<std::ptrdiff_t>(cb[g + i]) * lanes::kPackedStride;
