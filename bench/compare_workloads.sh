@@ -8,12 +8,26 @@
 # another skin is timed like a production run.
 set -euo pipefail
 dustdem=$1 start=$2 ckpt=$3 threads=${4:-2} rounds=${5:-5} steps=${6:-800} skin=${7:-0.6}
+log=$(mktemp)
+trap 'rm -f "$log"' EXIT
+# One run's particle-steps/s; a failed run stops the script with dustdem's own message.
 rate() {
-  "$dustdem" bench "$@" --skin "$skin" --steps "$steps" --threads "$threads" --json 2>/dev/null |
-    /usr/bin/python3 -c "import json,sys; print(json.load(sys.stdin)['particle_steps_per_s'])"
+  local json
+  if ! json=$("$dustdem" bench "$@" --skin "$skin" --steps "$steps" --threads "$threads" --json 2> "$log"); then
+    echo "compare_workloads.sh: dustdem bench $* failed:" >&2
+    printf '%s\n' "$json" >&2  # dustdem logs its errors to stdout
+    cat "$log" >&2
+    exit 1
+  fi
+  /usr/bin/python3 -c "import json,sys; print(json.load(sys.stdin)['particle_steps_per_s'])" <<< "$json"
 }
-rows=$(for _ in $(seq "$rounds"); do echo "$(rate "$start") $(rate --checkpoint "$ckpt")"; done)
-echo "$rows" | /usr/bin/python3 -c "
+rows=""
+for _ in $(seq "$rounds"); do
+  a=$(rate "$start")
+  b=$(rate --checkpoint "$ckpt")
+  rows+="$a $b"$'\n'
+done
+printf '%s' "$rows" | /usr/bin/python3 -c "
 import statistics as st, sys
 rows = [tuple(map(float, l.split())) for l in sys.stdin if l.strip()]
 for a, b in rows: print('start %.4g  state %.4g particle-steps/s  cost ratio %.3f' % (a, b, a / b))
