@@ -370,6 +370,15 @@ void GatherIndex::sync(ContactMap& c, std::size_t n) {
 
 double GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& dom) const {
   const auto n = static_cast<std::int64_t>(p.size());
+  const std::int64_t blocks = (n + Domain::kBlock - 1) / Domain::kBlock;
+  double t2max = 0;
+#pragma omp parallel for schedule(static) reduction(max : t2max) if (dom.parallel(n))
+  for (std::int64_t blk = 0; blk < blocks; ++blk)
+    t2max = std::max(t2max, gather_range(p, out, blk * Domain::kBlock, std::min(n, (blk + 1) * Domain::kBlock)));
+  return t2max;
+}
+
+double GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int64_t begin, std::int64_t end) const {
   double t2max = 0;
   const std::int64_t* __restrict count = count_.data();
   const std::int64_t* __restrict entries = entry_.data();
@@ -384,8 +393,7 @@ double GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& d
   double* __restrict ptx = p.tx.data();
   double* __restrict pty = p.ty.data();
   double* __restrict ptz = p.tz.data();
-#pragma omp parallel for schedule(static) reduction(max : t2max) if (dom.parallel(n))
-  for (std::int64_t k = 0; k < n; ++k) {
+  for (std::int64_t k = begin; k < end; ++k) {
     double f_x = 0, f_y = 0, f_z = 0, t_x = 0, t_y = 0, t_z = 0;
     // Branch-free: which end a slot entry is for is as good as random, so a branch on it
     // would be mispredicted half the time. End a gets +F and T_a, end b −F and T_b.

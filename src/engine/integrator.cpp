@@ -18,6 +18,7 @@ KickSums& KickSums::operator+=(const KickSums& o) {
   v += o.v;
   x += o.x;
   w2max = std::max(w2max, o.w2max);
+  t2max = std::max(t2max, o.t2max);
   return *this;
 }
 
@@ -78,9 +79,10 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
   return std::sqrt(v2max) * dt;
 }
 
-KickSums Integrator::second_kick(Particles& p, const Domain& dom, std::size_t n) const {
+KickSums Integrator::second_kick(Particles& p, const Domain& dom, std::size_t n, const BlockForces& forces_of) const {
   const double hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
-  return dom.sum_blocks(static_cast<std::int64_t>(n), KickSums{}, [&p, hm, hi](std::int64_t begin, std::int64_t end) {
+  return dom.sum_blocks(static_cast<std::int64_t>(n), KickSums{}, [&p, &forces_of, hm, hi](std::int64_t begin, std::int64_t end) {
+    const double t2max = forces_of ? forces_of(begin, end) : 0.0;
     // The restrict locals are declared inside the block: captured from outside, they would be
     // reached through the closure and lose their no-alias promise (the loop stops vectorizing).
     DUSTDEM_PARTICLE_ARRAYS(p);
@@ -98,7 +100,7 @@ KickSums Integrator::second_kick(Particles& p, const Domain& dom, std::size_t n)
       const double w2 = wx[k] * wx[k] + wy[k] * wy[k] + wz[k] * wz[k];
       w2max = w2 > w2max ? w2 : w2max;
     }
-    return KickSums{{vvx, vvy, vvz}, {xvx, xvy, xvz}, {xxx, xxy, xxz}, {svx, svy, svz}, {sx, sy, sz}, w2max};
+    return KickSums{{vvx, vvy, vvz}, {xvx, xvy, xvz}, {xxx, xxy, xxz}, {svx, svy, svz}, {sx, sy, sz}, w2max, t2max};
   });
 }
 

@@ -3,6 +3,7 @@
 // orientation update of §4.2 and the blow-up check. Knows the particles and the box edge,
 // nothing of contacts.
 #include <cstdint>
+#include <functional>
 
 #include "engine/domain.hpp"
 #include "state/particles.hpp"
@@ -10,10 +11,11 @@
 
 namespace dustdem {
 
-// Per-axis sums after the second kick: Σ v_c², Σ x_c v_c, Σ x_c², Σ v_c, Σ x_c, and max |ω|².
+// Per-axis sums after the second kick: Σ v_c², Σ x_c v_c, Σ x_c², Σ v_c, Σ x_c, max |ω|², and
+// max |T|² when the kick gathered the forces itself.
 struct KickSums {
   Vec3 vv, xv, xx, v, x;
-  double w2max = 0;
+  double w2max = 0, t2max = 0;
   KickSums& operator+=(const KickSums& o);
 };
 
@@ -30,7 +32,11 @@ class Integrator {
   double kick_drift_wrap(Particles& p, const Domain& dom, double L_new, double Ldot_new, double w_bound, std::int64_t step) const;
   // Step 7: v, ω += Δt/2 (F/m, T/I), with the sums the kinetic diagnostics need.
   // Particles [0, n) only (under a domain decomposition: the own ones; ghosts are sent).
-  KickSums second_kick(Particles& p, const Domain& dom, std::size_t n) const;
+  // `forces_of(begin, end)`, if given, first fills F and T of the block's particles and
+  // returns their max |T|² (into t2max): the gather fused with the kick, so each block's
+  // forces are still in L1 when it is kicked.
+  using BlockForces = std::function<double(std::int64_t begin, std::int64_t end)>;
+  KickSums second_kick(Particles& p, const Domain& dom, std::size_t n, const BlockForces& forces_of = {}) const;
   // Bound on |ω^{n+1/2}| from max |ω^n|² and max |T|².
   double omega_bound(double omega2_max, double torque2_max) const;
 

@@ -92,8 +92,7 @@ void Simulation::step() {
   timers_.run(Phase::Contacts, [&] { form_new_contacts(); });    // step 4: new contacts
   timers_.run(Phase::Forces, [&] { evaluate_forces(true); });    // steps 5-6, per slot
   timers_.run(Phase::Removal, [&] { remove_broken(); });         // step 4: broken contacts
-  timers_.run(Phase::Gather, [&] { gather_forces(); });          // steps 5-6, per particle
-  timers_.run(Phase::Kick, [&] { second_kick(); });              // step 7
+  timers_.run(Phase::GatherKick, [&] { gather_and_kick(); });    // steps 5-6 per particle, step 7
   ++step_;
 }
 
@@ -179,23 +178,25 @@ void Simulation::gather_forces() {
     for (std::size_t k = dd_->n_owned(); k < p_.size(); ++k) p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0;
 }
 
-void Simulation::second_kick() {
-  KickSums s = integrator_.second_kick(p_, dom_, dd_ ? dd_->n_owned() : p_.size());
+void Simulation::gather_and_kick() {
+  gather_.sync(c_, p_.size());
+  const std::size_t n_kick = dd_ ? dd_->n_owned() : p_.size();
+  // A ghost's force is its owner's business: here it only drifts with the values sent.
+  for (std::size_t k = n_kick; k < p_.size(); ++k) p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0;
+  KickSums s = integrator_.second_kick(p_, dom_, n_kick,
+                                       [this](std::int64_t begin, std::int64_t end) { return gather_.gather_range(p_, out_, begin, end); });
+  torque2_max_ = s.t2max;
   if (dd_) {
     // The whole system's sums (rank by rank, in rank order) and maxima — the maxima pick the
     // small-angle path of the next drift, which must be the single process's.
-    double t2 = 0;
-    for (std::size_t k = 0; k < dd_->n_owned(); ++k) t2 = std::max(t2, p_.tx[k] * p_.tx[k] + p_.ty[k] * p_.ty[k] + p_.tz[k] * p_.tz[k]);
     const auto all = dd_->comm().all_gather(std::vector<double>{s.vv.x, s.vv.y, s.vv.z, s.xv.x, s.xv.y, s.xv.z, s.xx.x, s.xx.y, s.xx.z,
-                                                                s.v.x, s.v.y, s.v.z, s.x.x, s.x.y, s.x.z, s.w2max, t2});
+                                                                s.v.x, s.v.y, s.v.z, s.x.x, s.x.y, s.x.z, s.w2max, s.t2max});
     KickSums g;
-    torque2_max_ = 0;
-    for (std::size_t r = 0; r < all.size(); r += 17) {
+    for (std::size_t r = 0; r < all.size(); r += 17)
       g += KickSums{{all[r], all[r + 1], all[r + 2]}, {all[r + 3], all[r + 4], all[r + 5]}, {all[r + 6], all[r + 7], all[r + 8]},
-                    {all[r + 9], all[r + 10], all[r + 11]}, {all[r + 12], all[r + 13], all[r + 14]}, all[r + 15]};
-      torque2_max_ = std::max(torque2_max_, all[r + 16]);
-    }
+                    {all[r + 9], all[r + 10], all[r + 11]}, {all[r + 12], all[r + 13], all[r + 14]}, all[r + 15], all[r + 16]};
     s = g;
+    torque2_max_ = s.t2max;
   }
   const auto n = static_cast<std::size_t>(total_particles());
   kinetic_ = 0.5 * mat_.m * (s.vv.x + s.vv.y + s.vv.z);  // Σ ½ m v² at n+1

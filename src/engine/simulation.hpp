@@ -116,8 +116,8 @@ class Simulation {
   void form_new_contacts();
   void evaluate_forces(bool advance_state);
   void remove_broken();
-  void gather_forces();
-  void second_kick();
+  void gather_forces();    // F and T alone (refresh_forces)
+  void gather_and_kick();  // F and T, then the second kick, block by block (step)
 
   SimulationConfig cfg_;
   Material mat_;
