@@ -45,6 +45,15 @@ struct StepLaws {
   const ContactLaw& at(std::int64_t k) const { return k < split ? settled : fresh; }
 };
 
+// The lines at offset h of each stream, for writing. A fold, not a loop over a list of
+// pointers (the list was rebuilt on the stack in every lane group: 23 stores and loads around
+// the 23 prefetches), and always inlined: out of line, GCC finds the function free of effects
+// and drops the call.
+template <class... Stream>
+[[gnu::always_inline]] inline void prefetch_for_write(std::int64_t h, Stream*... stream) {
+  (__builtin_prefetch(stream + h, 1), ...);
+}
+
 // Slot k through the scalar kernel: the reference pass, and the vector pass's path for the
 // contacts its lanes flag (breaking, past the table, not finite).
 void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Domain::ImageRule image, double Ldot,
@@ -185,10 +194,8 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
           __builtin_prefetch(r);
           __builtin_prefetch(r + 8);
         }
-        const std::int64_t h = g + 2 * kLanes;
-        for (const double* q : {bax + h, bay + h, baz + h, bbx + h, bby + h, bbz + h, phi + h, npx + h, npy + h, npz + h, ofx + h, ofy + h,
-                                ofz + h, otax + h, otay + h, otaz + h, otbx + h, otby + h, otbz + h, od + h, ox + h, ofn + h, ofd + h})
-          __builtin_prefetch(q, 1);
+        prefetch_for_write(g + 2 * kLanes, bax, bay, baz, bbx, bby, bbz, phi, npx, npy, npz, ofx, ofy, ofz, otax, otay, otaz, otbx, otby,
+                           otbz, od, ox, ofn, ofd);
       }
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + g), pb = lanes::load_particles<V>(rec, cb + g);
       // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
