@@ -185,7 +185,6 @@ void Simulation::gather_and_kick() {
   for (std::size_t k = n_kick; k < p_.size(); ++k) p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0;
   KickSums s = integrator_.second_kick(p_, dom_, n_kick,
                                        [this](std::int64_t begin, std::int64_t end) { return gather_.gather_range(p_, out_, begin, end); });
-  torque2_max_ = s.t2max;
   if (dd_) {
     // The whole system's sums (rank by rank, in rank order) and maxima — the maxima pick the
     // small-angle path of the next drift, which must be the single process's.
@@ -196,8 +195,8 @@ void Simulation::gather_and_kick() {
       g += KickSums{{all[r], all[r + 1], all[r + 2]}, {all[r + 3], all[r + 4], all[r + 5]}, {all[r + 6], all[r + 7], all[r + 8]},
                     {all[r + 9], all[r + 10], all[r + 11]}, {all[r + 12], all[r + 13], all[r + 14]}, all[r + 15], all[r + 16]};
     s = g;
-    torque2_max_ = s.t2max;
   }
+  torque2_max_ = s.t2max;
   const auto n = static_cast<std::size_t>(total_particles());
   kinetic_ = 0.5 * mat_.m * (s.vv.x + s.vv.y + s.vv.z);  // Σ ½ m v² at n+1
   kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(s, n);
