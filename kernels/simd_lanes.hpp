@@ -172,4 +172,12 @@ template <class V>
           {field(kWx), field(kWy), field(kWz)}, {field(kQw), field(kQx), field(kQy), field(kQz)}};
 }
 
+// The positions alone of the particles index[0..W) from the packed records, lane by lane
+// (the contact detection's loads: 3 of a record's fields).
+template <class V>
+[[gnu::always_inline]] inline Vec3Lanes<V> load_positions(const double* __restrict packed, const std::int32_t* __restrict index) {
+  auto field = [&](int f) { return V([&](auto i) { return packed[static_cast<std::ptrdiff_t>(index[i]) * kPackedStride + f]; }); };
+  return {field(kPx), field(kPy), field(kPz)};
+}
+
 }  // namespace dustdem::lanes

@@ -267,3 +267,55 @@ TEST_CASE("kinetic pressure: the mean flow of the shrinking box is not counted (
   // The fitted flow takes up the thermal motion's chance correlation with x: ~1/N per axis.
   CHECK(sim.peculiar_kinetic_energy() == doctest::Approx(thermal).epsilon(0.02));
 }
+
+// The detection's lanes (VerletCandidates::take_touching) against the scalar minimum image
+// and JkrNormalLaw::forms pair by pair: the same decision to the last bit, also for distances
+// within a few ulps of 2r1 and for pairs across the box faces, on one thread and on two.
+TEST_CASE("contact detection through the lanes takes exactly the pairs the scalar minimum image says touch") {
+  const double r1 = 1e-7, L = 12 * r1;
+  JkrNormalLaw law;
+  law.two_r1 = 2 * r1;
+  const std::size_t n_pairs = 1003;  // not a multiple of the lane width: the scalar tail runs too
+  Particles p;
+  p.resize(2 * n_pairs);
+  Rng rng(2026);
+  const auto wrap = [L](double x) { return x - L * std::floor(x / L + 0.5); };
+  std::vector<CandidatePair> pairs;
+  for (std::size_t k = 0; k < n_pairs; ++k) {
+    const Vec3 a{(rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L, (rng.uniform() - 0.5) * L};
+    const Vec3 u = rng.unit_vector();
+    // Two pairs in three at 2r1 to within ±4 ulps, the rest anywhere in [r1, 3r1].
+    const double d = k % 3 != 0 ? 2 * r1 * (1 + (rng.uniform() * 8 - 4) * 0x1.0p-53) : r1 * (1 + 2 * rng.uniform());
+    const Vec3 b = a + d * u;
+    p.x[2 * k] = wrap(a.x); p.y[2 * k] = wrap(a.y); p.z[2 * k] = wrap(a.z);
+    p.x[2 * k + 1] = wrap(b.x); p.y[2 * k + 1] = wrap(b.y); p.z[2 * k + 1] = wrap(b.z);
+    const auto i = static_cast<std::int32_t>(2 * k);
+    pairs.push_back({i, i + 1});
+  }
+  const Domain dom(PeriodicBox{L, 0.0, 1.0}, L, 64);  // a low threshold: the parallel loop runs
+  std::vector<CandidatePair> want;
+  std::size_t across = 0;
+  for (const auto& pr : pairs) {
+    const MinimumImage im = dom.image(p, pr.a, pr.b);
+    if (law.forms(dot(im.r, im.r))) want.push_back(pr);
+    across += dot(im.shift, im.shift) > 0 ? 1 : 0;
+  }
+  REQUIRE(want.size() > 300);                 // the knife-edge pairs fall on both sides
+  REQUIRE(want.size() < n_pairs - 300);
+  REQUIRE(across > 50);
+  PackedParticles packed;
+  packed.pack(p, dom);
+  for (int threads : {1, 2}) {
+    omp_set_num_threads(threads);
+    VerletCandidates candidates(0.6 * r1, 2.6 * r1);
+    candidates.restore(pairs, L, 0, 0);
+    const auto got = candidates.take_touching(p, packed, dom, law);
+    REQUIRE(got.size() == want.size());
+    for (std::size_t k = 0; k < got.size(); ++k) {
+      CHECK(got[k].a == want[k].a);
+      CHECK(got[k].b == want[k].b);
+    }
+    CHECK(candidates.pairs().size() == n_pairs - want.size());
+  }
+  omp_set_num_threads(omp_get_num_procs());
+}

@@ -223,6 +223,7 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
   init.roll = 1e-20;  // running sums continue
   const ForcePassSums ref = evaluate_contacts_scalar(s.law, p, c_ref, dom, Ldot, s.law.dt, first_new, o_ref, init);
   PackedParticles packed;
+  packed.pack(p, dom);
   const ForcePassSums vec = evaluate_contacts(s.law, p, c_vec, dom, Ldot, s.law.dt, first_new, o_vec, init, packed);
   REQUIRE(ref.broken > 0);
   CHECK(vec.broken == ref.broken);

@@ -278,8 +278,7 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
 
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                PackedParticles& packed, std::int32_t owned) {
-  packed.pack(p, dom);
+                                const PackedParticles& packed, std::int32_t owned) {
   const auto nc = static_cast<std::int64_t>(c.size());
   if (nc >= kLanes || nc == 0)
     return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, packed, nc, owned);

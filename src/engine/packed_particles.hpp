@@ -1,7 +1,7 @@
 #pragma once
-// The particle fields the contact pass reads, packed per particle into the record of
+// The particle fields the contact detection and the contact pass read, packed per particle into the record of
 // kernels/simd_lanes.hpp (position, velocity, angular velocity, orientation; 128 bytes,
-// 64-byte aligned). Rewritten from the SoA arrays before every pass: the SoA stays the one
+// 64-byte aligned). Rewritten from the SoA arrays once a step, after the neighbour update: the SoA stays the one
 // state, this is scratch (not checkpointed, not copied with the Simulation).
 #include <cstdint>
 #include <cstdlib>

@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "simd_lanes.hpp"
+
 namespace dustdem {
 
 void VerletCandidates::restore(std::vector<CandidatePair> pairs, double L_build, double drift_bound, std::int64_t rebuilds) {
@@ -43,17 +45,39 @@ bool VerletCandidates::rebuild(Particles& p, ContactMap& c, Domain& dom, bool re
   return resort;
 }
 
-std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, const Domain& dom, const JkrNormalLaw& law) {
+std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, const PackedParticles& packed, const Domain& dom,
+                                                           const JkrNormalLaw& law) {
+  using V = lanes::Doubles;
+  constexpr auto W = static_cast<std::int64_t>(V::size());
   const auto m = static_cast<std::int64_t>(pairs_.size());
+  const std::int64_t groups = m / W;
+  const Domain::ImageRule image = dom.image_rule();
+  const double reach2 = law.two_r1 * law.two_r1;  // JkrNormalLaw::forms: d² ≤ (2r1)², MODEL §2
+  const CandidatePair* pairs = pairs_.data();
+  const double* rec = packed.data();
   std::vector<std::vector<std::int64_t>> found(static_cast<std::size_t>(omp_get_max_threads()));
 #pragma omp parallel if (dom.parallel(m))
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
-    for (std::int64_t k = 0; k < m; ++k) {
-      const Vec3 r = dom.separation(p, pairs_[k].a, pairs_[k].b);
-      if (law.forms(dot(r, r))) mine.push_back(k);  // MODEL §2: forms at d ≤ 2r1
+    for (std::int64_t g = 0; g < groups; ++g) {
+      std::int32_t ia[W], ib[W];
+      for (std::int64_t i = 0; i < W; ++i) { ia[i] = pairs[g * W + i].a; ib[i] = pairs[g * W + i].b; }
+      // The pair vector as the contact pass forms it (MODEL §6.4, minimum_image): the same
+      // operations, so a pair forms here exactly when it would by Domain::separation.
+      const lanes::Vec3Lanes<V> dx = lanes::load_positions<V>(rec, ia) - lanes::load_positions<V>(rec, ib);
+      const lanes::Vec3Lanes<V> shift{lanes::stdx::floor(dx.x * image.inv_L + 0.5), lanes::stdx::floor(dx.y * image.inv_L + 0.5),
+                                      lanes::stdx::floor(dx.z * image.inv_L + 0.5)};
+      const lanes::Vec3Lanes<V> r = dx - image.L * shift;
+      const typename V::mask_type touch = lanes::dot(r, r) <= reach2;
+      if (lanes::stdx::any_of(touch)) [[unlikely]]
+        for (std::int64_t i = 0; i < W; ++i)
+          if (touch[i]) mine.push_back(g * W + i);
     }
+  }
+  for (std::int64_t k = groups * W; k < m; ++k) {
+    const Vec3 r = dom.separation(p, pairs[k].a, pairs[k].b);
+    if (law.forms(dot(r, r))) found[0].push_back(k);
   }
   std::vector<std::int64_t> formed;
   for (auto& v : found) formed.insert(formed.end(), v.begin(), v.end());
