@@ -3,8 +3,10 @@
 #include <doctest/doctest.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cmath>
 #include <set>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -292,6 +294,11 @@ TEST_CASE("contact detection through the lanes takes exactly the pairs the scala
     const auto i = static_cast<std::int32_t>(2 * k);
     pairs.push_back({i, i + 1});
   }
+  // A touching pair in the last full lane group and one in the scalar tail, whatever the seed.
+  for (const std::size_t k : {n_pairs - n_pairs % lanes::Doubles::size() - 1, n_pairs - 1}) {
+    const Vec3 a{p.x[2 * k], p.y[2 * k], p.z[2 * k]}, b = a + 2 * r1 * (1 - 1e-6) * Vec3{1, 0, 0};
+    p.x[2 * k + 1] = wrap(b.x); p.y[2 * k + 1] = wrap(b.y); p.z[2 * k + 1] = wrap(b.z);
+  }
   const Domain dom(PeriodicBox{L, 0.0, 1.0}, L, 64);  // a low threshold: the parallel loop runs
   std::vector<CandidatePair> want;
   std::size_t across = 0;
@@ -300,11 +307,20 @@ TEST_CASE("contact detection through the lanes takes exactly the pairs the scala
     if (law.forms(dot(im.r, im.r))) want.push_back(pr);
     across += dot(im.shift, im.shift) > 0 ? 1 : 0;
   }
+  const auto taken = [&want](std::size_t k) {
+    return std::any_of(want.begin(), want.end(), [k](const CandidatePair& pr) { return pr.a == static_cast<std::int32_t>(2 * k); });
+  };
+  REQUIRE(taken(n_pairs - n_pairs % lanes::Doubles::size() - 1));
+  REQUIRE(taken(n_pairs - 1));
   REQUIRE(want.size() > 300);                 // the knife-edge pairs fall on both sides
   REQUIRE(want.size() < n_pairs - 300);
   REQUIRE(across > 50);
   PackedParticles packed;
+  VerletCandidates unpacked(0.6 * r1, 2.6 * r1);
+  unpacked.restore(pairs, L, 0, 0);
+  CHECK_THROWS_AS(unpacked.take_touching(p, packed, dom, law), std::logic_error);  // records never packed
   packed.pack(p, dom);
+  const int threads_before = omp_get_max_threads();
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
     VerletCandidates candidates(0.6 * r1, 2.6 * r1);
@@ -317,5 +333,5 @@ TEST_CASE("contact detection through the lanes takes exactly the pairs the scala
     }
     CHECK(candidates.pairs().size() == n_pairs - want.size());
   }
-  omp_set_num_threads(omp_get_num_procs());
+  omp_set_num_threads(threads_before);
 }

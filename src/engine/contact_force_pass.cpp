@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <stdexcept>
 
 #include "contact_kernel_lanes.hpp"
 
@@ -279,6 +280,7 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
                                 const PackedParticles& packed, std::int32_t owned) {
+  if (packed.size() != p.size()) throw std::logic_error("evaluate_contacts: the packed records are not of the current particles");
   const auto nc = static_cast<std::int64_t>(c.size());
   if (nc >= kLanes || nc == 0)
     return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, packed, nc, owned);

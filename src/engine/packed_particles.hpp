@@ -23,10 +23,13 @@ class PackedParticles {
   PackedParticles& operator=(PackedParticles&&) = default;
 
   const double* data() const { return data_.get(); }
+  // Particles in the last pack (0 before the first): the readers check it against p.size().
+  std::size_t size() const { return packed_; }
 
   void pack(const Particles& p, const Domain& dom) {
     const auto n = static_cast<std::int64_t>(p.size());
     reserve(static_cast<std::size_t>(n));
+    packed_ = static_cast<std::size_t>(n);
     double* __restrict out = data_.get();
     const double* __restrict x = p.x.data();
     const double* __restrict y = p.y.data();
@@ -67,7 +70,7 @@ class PackedParticles {
     void operator()(double* d) const { std::free(d); }
   };
   std::unique_ptr<double[], Free> data_;
-  std::size_t capacity_ = 0;
+  std::size_t capacity_ = 0, packed_ = 0;
 };
 
 }  // namespace dustdem

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "simd_lanes.hpp"
 
@@ -47,6 +48,8 @@ bool VerletCandidates::rebuild(Particles& p, ContactMap& c, Domain& dom, bool re
 
 std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, const PackedParticles& packed, const Domain& dom,
                                                            const JkrNormalLaw& law) {
+  if (packed.size() != p.size())
+    throw std::logic_error("VerletCandidates::take_touching: the packed records are not of the current particles");
   using V = lanes::Doubles;
   constexpr auto W = static_cast<std::int64_t>(V::size());
   const auto m = static_cast<std::int64_t>(pairs_.size());
