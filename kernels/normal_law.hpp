@@ -17,7 +17,9 @@ struct JkrNormalLaw {
   const jkr::YTable* table = nullptr;
 
   // A pair at squared distance d² becomes a contact (MODEL §2: d ≤ 2r1).
-  [[gnu::always_inline]] bool forms(double d2) const { return d2 <= two_r1 * two_r1; }
+  // For a double, or for W lanes of them (a mask; the contact detection's lanes).
+  template <class D2>
+  [[gnu::always_inline]] auto forms(const D2& d2) const { return d2 <= two_r1 * two_r1; }
   // An existing contact at compression x breaks (MODEL §2: below x_break).
   [[gnu::always_inline]] static bool breaks(double x) { return x < jkr::x_break; }
   // x = δ/δ0 of a contact at distance d (the kernel's form: a multiply, not a divide).

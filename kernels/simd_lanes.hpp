@@ -73,6 +73,18 @@ template <class V> [[gnu::always_inline]] inline Vec3Lanes<V> cross(const Vec3La
   return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x};
 }
 
+// MODEL §6.4 in the lanes, as space/periodic_box.hpp's minimum_image (the same operations, so
+// a lane's pair vector is the scalar one to the last bit): r = d − L s with s = round(d/L).
+template <class V>
+struct MinimumImageLanes {
+  Vec3Lanes<V> r, shift;
+};
+template <class V>
+[[gnu::always_inline]] inline MinimumImageLanes<V> minimum_image(const Vec3Lanes<V>& d, double L, double inv_L) {
+  const Vec3Lanes<V> s{stdx::floor(d.x * inv_L + 0.5), stdx::floor(d.y * inv_L + 0.5), stdx::floor(d.z * inv_L + 0.5)};
+  return {d - L * s, s};
+}
+
 // v ← u in the lanes of `m`.
 template <class V>
 [[gnu::always_inline]] inline void where3(const typename V::mask_type& m, Vec3Lanes<V>& v, const Vec3Lanes<V>& u) {
@@ -150,6 +162,12 @@ struct ParticleLanes {
 }
 #endif
 
+// Field f of the records index[0..W), lane by lane.
+template <class V>
+[[gnu::always_inline]] inline V load_field(const double* __restrict packed, const std::int32_t* __restrict index, int f) {
+  return V([&](auto i) { return packed[static_cast<std::ptrdiff_t>(index[i]) * kPackedStride + f]; });
+}
+
 // The particles index[0..W) from the packed records.
 template <class V>
 [[gnu::always_inline]] inline ParticleLanes<V> load_particles(const double* __restrict packed, const std::int32_t* __restrict index) {
@@ -167,7 +185,7 @@ template <class V>
             {V(lo[kWx]), V(lo[kWy]), V(hi[kWz - 8])}, {V(hi[kQw - 8]), V(hi[kQx - 8]), V(hi[kQy - 8]), V(hi[kQz - 8])}};
   }
 #endif
-  auto field = [&](int f) { return V([&](auto i) { return packed[static_cast<std::ptrdiff_t>(index[i]) * kPackedStride + f]; }); };
+  const auto field = [&](int f) { return load_field<V>(packed, index, f); };
   return {{field(kPx), field(kPy), field(kPz)}, {field(kVx), field(kVy), field(kVz)},
           {field(kWx), field(kWy), field(kWz)}, {field(kQw), field(kQx), field(kQy), field(kQz)}};
 }
@@ -176,8 +194,7 @@ template <class V>
 // (the contact detection's loads: 3 of a record's fields).
 template <class V>
 [[gnu::always_inline]] inline Vec3Lanes<V> load_positions(const double* __restrict packed, const std::int32_t* __restrict index) {
-  auto field = [&](int f) { return V([&](auto i) { return packed[static_cast<std::ptrdiff_t>(index[i]) * kPackedStride + f]; }); };
-  return {field(kPx), field(kPy), field(kPz)};
+  return {load_field<V>(packed, index, kPx), load_field<V>(packed, index, kPy), load_field<V>(packed, index, kPz)};
 }
 
 }  // namespace dustdem::lanes

@@ -199,11 +199,9 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
                            otbz, od, ox, ofn, ofd);
       }
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + g), pb = lanes::load_particles<V>(rec, cb + g);
-      // MODEL §6.4 minimum image and relative velocity, as space/periodic_box.hpp's minimum_image.
-      const lanes::Vec3Lanes<V> dx = pa.x - pb.x;
-      const lanes::Vec3Lanes<V> shift{lanes::stdx::floor(dx.x * image.inv_L + 0.5), lanes::stdx::floor(dx.y * image.inv_L + 0.5),
-                                      lanes::stdx::floor(dx.z * image.inv_L + 0.5)};
-      const lanes::LaneInput<V> in{dx - image.L * shift, (pa.v - pb.v) - Ldot * shift, pa.w, pb.w, pa.q, pb.q,
+      // MODEL §6.4 minimum image and relative velocity.
+      const lanes::MinimumImageLanes<V> im = lanes::minimum_image(pa.x - pb.x, image.L, image.inv_L);
+      const lanes::LaneInput<V> in{im.r, (pa.v - pb.v) - Ldot * im.shift, pa.w, pb.w, pa.q, pb.q,
                                    V([&](auto i) { return g + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
       lanes::LaneState<V> st{lanes::load3<V>(bax + g, bay + g, baz + g), lanes::load3<V>(bbx + g, bby + g, bbz + g),
                              lanes::load<V>(phi + g), lanes::load3<V>(npx + g, npy + g, npz + g)};

@@ -176,16 +176,18 @@ void Simulation::remove_broken() {
 void Simulation::gather_forces() {
   gather_.sync(c_, p_.size());
   torque2_max_ = gather_.gather(p_, out_, dom_);
-  if (dd_)  // a ghost's force is its owner's business: here it only drifts with the values sent
-    for (std::size_t k = dd_->n_owned(); k < p_.size(); ++k) p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0;
+  zero_ghost_forces();
+}
+
+void Simulation::zero_ghost_forces() {
+  // A ghost's force is its owner's business: here it only drifts with the values sent.
+  for (std::size_t k = own_particles(); k < p_.size(); ++k) p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0;
 }
 
 void Simulation::gather_and_kick() {
   gather_.sync(c_, p_.size());
-  const std::size_t n_kick = dd_ ? dd_->n_owned() : p_.size();
-  // A ghost's force is its owner's business: here it only drifts with the values sent.
-  for (std::size_t k = n_kick; k < p_.size(); ++k) p_.fx[k] = p_.fy[k] = p_.fz[k] = p_.tx[k] = p_.ty[k] = p_.tz[k] = 0;
-  KickSums s = integrator_.second_kick(p_, dom_, n_kick,
+  zero_ghost_forces();  // the gather and the kick below cover the own particles only
+  KickSums s = integrator_.second_kick(p_, dom_, own_particles(),
                                        [this](std::int64_t begin, std::int64_t end) { return gather_.gather_range(p_, out_, begin, end); });
   if (dd_) {
     // The whole system's sums (rank by rank, in rank order) and maxima — the maxima pick the

@@ -3,6 +3,7 @@
 // says, over the units of src/engine (integrator, Verlet candidates, contact lifecycle,
 // contact-force pass and gather, diagnostics) and the Domain. Knows nothing about files or
 // text; observers read its state between steps.
+#include <algorithm>
 #include <cstdint>
 #include <memory>
 #include <vector>
@@ -118,6 +119,7 @@ class Simulation {
   void remove_broken();
   void gather_forces();    // F and T alone (refresh_forces)
   void gather_and_kick();  // F and T, then the second kick, block by block (step)
+  void zero_ghost_forces();
 
   SimulationConfig cfg_;
   Material mat_;
@@ -146,6 +148,7 @@ class Simulation {
   std::shared_ptr<DomainDecomposition> dd_;  // null: one process holds everything
   std::int64_t total_particles_ = 0;
   std::int32_t owned() const;  // particles [0, owned) are this rank's (all without a decomposition)
+  std::size_t own_particles() const { return std::min(p_.size(), static_cast<std::size_t>(owned())); }  // their number
   // Under MPI: the whole state on every rank (particles by id, contacts by key).
   void gather_whole(Particles& p, ContactMap& c, SlotOutputs& out) const;
 };

@@ -55,7 +55,6 @@ std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, c
   const auto m = static_cast<std::int64_t>(pairs_.size());
   const std::int64_t groups = m / W;
   const Domain::ImageRule image = dom.image_rule();
-  const double reach2 = law.two_r1 * law.two_r1;  // JkrNormalLaw::forms: d² ≤ (2r1)², MODEL §2
   const CandidatePair* pairs = pairs_.data();
   const double* rec = packed.data();
   std::vector<std::vector<std::int64_t>> found(static_cast<std::size_t>(omp_get_max_threads()));
@@ -66,13 +65,11 @@ std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, c
     for (std::int64_t g = 0; g < groups; ++g) {
       std::int32_t ia[W], ib[W];
       for (std::int64_t i = 0; i < W; ++i) { ia[i] = pairs[g * W + i].a; ib[i] = pairs[g * W + i].b; }
-      // The pair vector as the contact pass forms it (MODEL §6.4, minimum_image): the same
+      // The pair vector as the contact pass forms it (MODEL §6.4): the scalar minimum image's
       // operations, so a pair forms here exactly when it would by Domain::separation.
-      const lanes::Vec3Lanes<V> dx = lanes::load_positions<V>(rec, ia) - lanes::load_positions<V>(rec, ib);
-      const lanes::Vec3Lanes<V> shift{lanes::stdx::floor(dx.x * image.inv_L + 0.5), lanes::stdx::floor(dx.y * image.inv_L + 0.5),
-                                      lanes::stdx::floor(dx.z * image.inv_L + 0.5)};
-      const lanes::Vec3Lanes<V> r = dx - image.L * shift;
-      const typename V::mask_type touch = lanes::dot(r, r) <= reach2;
+      const lanes::Vec3Lanes<V> r =
+          lanes::minimum_image(lanes::load_positions<V>(rec, ia) - lanes::load_positions<V>(rec, ib), image.L, image.inv_L).r;
+      const typename V::mask_type touch = law.forms(lanes::dot(r, r));
       if (lanes::stdx::any_of(touch)) [[unlikely]]
         for (std::int64_t i = 0; i < W; ++i)
           if (touch[i]) mine.push_back(g * W + i);
