@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <limits>
 #include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "contact_kernel_lanes.hpp"
 
@@ -307,9 +310,12 @@ namespace {
 std::int64_t partner_of(std::uint64_t key, int side) {  // key = (min id) << 32 | (max id); end a has the min id
   return static_cast<std::int64_t>(side == 0 ? key & 0xffffffffu : key >> 32);
 }
+// The entry of slot s's end a (side 0) or b (side 1); GatherIndex::sync checks s < kMaxSlots.
+std::int32_t entry_of(std::int64_t s, int side) { return static_cast<std::int32_t>(2 * s + side); }
+constexpr std::size_t kMaxSlots = (std::numeric_limits<std::int32_t>::max() - 1) / 2;
 }  // namespace
 
-void GatherIndex::add(std::int32_t particle, std::int64_t entry, std::int64_t partner) {
+void GatherIndex::add(std::int32_t particle, std::int32_t entry, std::int64_t partner) {
   const std::int64_t row = particle * capacity_;
   std::int64_t j = count_[particle]++;
   for (; j > 0 && partner_[row + j - 1] > partner; --j) {  // keep the row sorted by partner id
@@ -320,7 +326,7 @@ void GatherIndex::add(std::int32_t particle, std::int64_t entry, std::int64_t pa
   partner_[row + j] = partner;
 }
 
-void GatherIndex::remove(std::int32_t particle, std::int64_t entry) {
+void GatherIndex::remove(std::int32_t particle, std::int32_t entry) {
   const std::int64_t row = particle * capacity_, n = count_[particle];
   std::int64_t j = 0;
   while (entry_[row + j] != entry) ++j;
@@ -331,7 +337,7 @@ void GatherIndex::remove(std::int32_t particle, std::int64_t entry) {
   --count_[particle];
 }
 
-void GatherIndex::renumber(std::int32_t particle, std::int64_t from, std::int64_t to) {
+void GatherIndex::renumber(std::int32_t particle, std::int32_t from, std::int32_t to) {
   const std::int64_t row = particle * capacity_;
   std::int64_t j = 0;
   while (entry_[row + j] != from) ++j;
@@ -339,7 +345,7 @@ void GatherIndex::renumber(std::int32_t particle, std::int64_t from, std::int64_
 }
 
 void GatherIndex::rebuild(const ContactMap& c, std::size_t n) {
-  std::vector<std::int64_t> count(n, 0);
+  std::vector<std::int32_t> count(n, 0);
   for (std::size_t s = 0; s < c.size(); ++s) { ++count[c.a[s]]; ++count[c.b[s]]; }
   const std::int64_t most = count.empty() ? 0 : *std::max_element(count.begin(), count.end());
   while (capacity_ < most + 1) capacity_ *= 2;  // room for one more before the next rebuild
@@ -347,26 +353,28 @@ void GatherIndex::rebuild(const ContactMap& c, std::size_t n) {
   entry_.assign(n * static_cast<std::size_t>(capacity_), 0);
   partner_.assign(entry_.size(), 0);
   for (std::size_t s = 0; s < c.size(); ++s) {
-    add(c.a[s], static_cast<std::int64_t>(2 * s), partner_of(c.key[s], 0));
-    add(c.b[s], static_cast<std::int64_t>(2 * s + 1), partner_of(c.key[s], 1));
+    add(c.a[s], entry_of(s, 0), partner_of(c.key[s], 0));
+    add(c.b[s], entry_of(s, 1), partner_of(c.key[s], 1));
   }
   ++rebuilds_;
 }
 
 void GatherIndex::sync(ContactMap& c, std::size_t n) {
+  if (c.size() > kMaxSlots)
+    throw std::length_error(fmt::format("gather index: {} contacts, more than the {} its 32-bit entries can name", c.size(), kMaxSlots));
   bool full = c.renumbered() || count_.size() != n;
   for (const auto& ch : c.changes()) {
     if (full) break;
     if (ch.insert) {
       if (count_[ch.a] == capacity_ || count_[ch.b] == capacity_) { full = true; break; }  // a row is full: grow
-      add(ch.a, 2 * ch.slot, partner_of(ch.key, 0));
-      add(ch.b, 2 * ch.slot + 1, partner_of(ch.key, 1));
+      add(ch.a, entry_of(ch.slot, 0), partner_of(ch.key, 0));
+      add(ch.b, entry_of(ch.slot, 1), partner_of(ch.key, 1));
     } else {
-      remove(ch.a, 2 * ch.slot);
-      remove(ch.b, 2 * ch.slot + 1);
+      remove(ch.a, entry_of(ch.slot, 0));
+      remove(ch.b, entry_of(ch.slot, 1));
       if (ch.last != ch.slot) {
-        renumber(ch.a_last, 2 * ch.last, 2 * ch.slot);
-        renumber(ch.b_last, 2 * ch.last + 1, 2 * ch.slot + 1);
+        renumber(ch.a_last, entry_of(ch.last, 0), entry_of(ch.slot, 0));
+        renumber(ch.b_last, entry_of(ch.last, 1), entry_of(ch.slot, 1));
       }
     }
   }
@@ -386,8 +394,8 @@ double GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& d
 
 double GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int64_t begin, std::int64_t end) const {
   double t2max = 0;
-  const std::int64_t* __restrict count = count_.data();
-  const std::int64_t* __restrict entries = entry_.data();
+  const std::int32_t* __restrict count = count_.data();
+  const std::int32_t* __restrict entries = entry_.data();
   const std::int64_t capacity = capacity_;
   const double* __restrict fx = out.fx.data();
   const double* __restrict fy = out.fy.data();

@@ -62,12 +62,16 @@ class GatherIndex {
 
  private:
   void rebuild(const ContactMap& c, std::size_t n_particles);
-  void add(std::int32_t particle, std::int64_t entry, std::int64_t partner);
-  void remove(std::int32_t particle, std::int64_t entry);
-  void renumber(std::int32_t particle, std::int64_t from, std::int64_t to);
-  std::int64_t capacity_ = 8;
-  std::vector<std::int64_t> count_;          // entries per particle
-  std::vector<std::int64_t> entry_, partner_;  // row k: [k capacity, k capacity + count_[k])
+  void add(std::int32_t particle, std::int32_t entry, std::int64_t partner);
+  void remove(std::int32_t particle, std::int32_t entry);
+  void renumber(std::int32_t particle, std::int32_t from, std::int32_t to);
+  // 32-bit counts and entries, rows of 4 to start with: the gather reads a particle's whole
+  // row, so a row of 4 entries is 16 bytes where 8 int64 entries were a 64-byte line (the
+  // BCCA start has ⟨Z⟩ ≈ 2; a particle with more grows every row).
+  std::int64_t capacity_ = 4;
+  std::vector<std::int32_t> count_;  // entries per particle
+  std::vector<std::int32_t> entry_;  // 2 slot + side; row k: [k capacity, k capacity + count_[k])
+  std::vector<std::int64_t> partner_;  // the partner's id of each entry: the row's order
   std::int64_t rebuilds_ = 0;
 };
 
