@@ -153,6 +153,74 @@ TEST_CASE("1 thread vs 2 threads: bitwise identical after 1e4 steps of a compres
   CHECK(one.contacts().size() > 1023);  // the compression has made new contacts
 }
 
+// ThreadShares (src/engine/thread_shares.hpp) hands each thread a contiguous share of every
+// parallel loop, sized to its measured speed. The split must change the speed only.
+TEST_CASE("thread shares: contiguous ranges in thread order that cover the items, re-weighed toward the measured speeds") {
+  ThreadShares shares;
+  const auto covers = [&](std::int64_t n, int nt) {
+    std::int64_t next = 0;
+    for (int t = 0; t < nt; ++t) {
+      const auto [first, last] = shares.range(n, t, nt);
+      if (first != next || last < first) return false;
+      next = last;
+    }
+    return next == n;
+  };
+  CHECK(covers(1000, 1));
+  CHECK(covers(1000, 2));  // before the first rebalance: equal
+  CHECK(shares.range(1000, 1, 2) == std::pair<std::int64_t, std::int64_t>{500, 1000});
+  // Thread 0 takes twice as long for the same share: its speed is half thread 1's.
+  for (int k = 0; k < ThreadShares::kInterval; ++k) {
+    shares.add_busy(0, 2, 2e-3);
+    shares.add_busy(1, 2, 1e-3);
+    shares.rebalance(2);
+  }
+  // Halfway from 1/2 to the speeds' 1/3: 5/12.
+  REQUIRE(shares.shares().size() == 2);
+  CHECK(shares.shares()[0] == doctest::Approx(5.0 / 12.0).epsilon(1e-12));
+  CHECK(covers(1000, 2));
+  CHECK(covers(7, 2));
+  CHECK(covers(0, 2));
+  // However lopsided the clocks, no thread drops below kFloor / threads.
+  for (int round = 0; round < 20; ++round)
+    for (int k = 0; k < ThreadShares::kInterval; ++k) {
+      shares.add_busy(0, 2, 1.0);
+      shares.add_busy(1, 2, 1e-6);
+      shares.rebalance(2);
+    }
+  CHECK(shares.shares()[0] == doctest::Approx(ThreadShares::kFloor / 2).epsilon(1e-9));
+  // An interval in which a thread did nothing teaches nothing; a new team size starts equal.
+  const double before = shares.shares()[0];
+  for (int k = 0; k < ThreadShares::kInterval; ++k) {
+    shares.add_busy(0, 2, 1e-3);
+    shares.rebalance(2);
+  }
+  CHECK(shares.shares()[0] == before);
+  shares.rebalance(3);
+  CHECK(shares.shares() == std::vector<double>{1.0 / 3, 2.0 / 3 - 1.0 / 3, 1.0 - 2.0 / 3});
+  CHECK(covers(1000, 3));
+}
+
+TEST_CASE("lopsided thread shares do not change a bit: 2 threads split 1:4, 4:1 and 1:0 against 1 thread") {
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  Simulation one = compressing_aggregate(-1);
+  one.run(3000);
+  for (const std::vector<double>& split : {std::vector<double>{0.2, 0.8}, std::vector<double>{0.8, 0.2}, std::vector<double>{1.0, 0.0}}) {
+    CAPTURE(split[0]);
+    omp_set_num_threads(2);
+    Simulation two = compressing_aggregate(-1);
+    two.fix_thread_shares(split);
+    two.run(3000);
+    CHECK(two.thread_shares()[0] == doctest::Approx(split[0]).epsilon(1e-12));  // kept all along
+    CHECK(bitwise_equal(one.particles(), two.particles()));
+    CHECK(one.contacts().size() == two.contacts().size());
+    CHECK(one.sums().virial_jkr == two.sums().virial_jkr);
+    CHECK(one.dissipation().total() == two.dissipation().total());
+  }
+  omp_set_num_threads(threads_before);
+}
+
 // What differs between two runs of the same physics that differ only in storage order, in
 // the contacts' slot order and in when the neighbour list is rebuilt — as MPI ranks will —
 // must not change a bit: each contact goes through the same kernel path wherever its slot
