@@ -175,21 +175,14 @@ TEST_CASE("thread shares: contiguous ranges in thread order that cover the items
     shares.add_busy(1, 2, 1e-3);
     shares.rebalance(2);
   }
-  // A quarter of the way from 1/2 to the speeds' 1/3: 11/24.
+  // Halfway from 1/2 to the speeds' 1/3: 5/12.
   REQUIRE(shares.shares().size() == 2);
-  CHECK(shares.shares()[0] == doctest::Approx(11.0 / 24.0).epsilon(1e-12));
-  // Busy times equal to within 1 % (the shares fit the speeds to within the dead band) leave them be.
-  for (int k = 0; k < ThreadShares::kInterval; ++k) {
-    shares.add_busy(0, 2, 1.01e-3);
-    shares.add_busy(1, 2, 1e-3);
-    shares.rebalance(2);
-  }
-  CHECK(shares.shares()[0] == doctest::Approx(11.0 / 24.0).epsilon(1e-12));
+  CHECK(shares.shares()[0] == doctest::Approx(5.0 / 12.0).epsilon(1e-12));
   CHECK(covers(1000, 2));
   CHECK(covers(7, 2));
   CHECK(covers(0, 2));
   // However lopsided the clocks, no thread drops below kFloor / threads.
-  for (int round = 0; round < 40; ++round)
+  for (int round = 0; round < 20; ++round)
     for (int k = 0; k < ThreadShares::kInterval; ++k) {
       shares.add_busy(0, 2, 1.0);
       shares.add_busy(1, 2, 1e-6);

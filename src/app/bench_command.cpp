@@ -30,7 +30,6 @@ struct BenchOptions {
   bool from_checkpoint = false;
   bool scalar_pass = false;
   double skin_r1 = 0;  // > 0: this Verlet skin instead of the workload's (the trajectory does not depend on it)
-  bool equal_shares = false;  // every thread the same share, fixed (ThreadShares not re-weighed): the A/B of the shares
 };
 
 // The workload: an aggregate at the start of compression, or a saved (compressed) state.
@@ -70,13 +69,11 @@ void add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1e-3, 1.999));
   cmd->add_flag("--json", o->json, "print one JSON object");
   cmd->add_flag("--scalar-kernel", o->scalar_pass, "time the scalar reference contact pass instead of the vector one");
-  cmd->add_flag("--equal-shares", o->equal_shares, "every thread an equal, fixed share of the loops (not sized to its measured speed)");
   cmd->callback([o] {
     if (o->threads > 0) omp_set_num_threads(o->threads);
     const Communicator& comm = Communicator::world();
     Simulation sim = make_workload(*o);
     if (comm.distributed()) sim.decompose(comm);  // under mpirun: bricks, ghosts, migration
-    if (o->equal_shares) sim.fix_thread_shares(std::vector<double>(static_cast<std::size_t>(omp_get_max_threads()), 1.0));
     sim.run(200);
     sim.timers().reset();
     std::int64_t contact_steps = 0;

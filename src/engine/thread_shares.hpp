@@ -13,7 +13,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <cmath>
 #include <cstdint>
 #include <limits>
 #include <utility>
@@ -23,13 +22,8 @@ namespace dustdem {
 
 class ThreadShares {
  public:
-  // Re-weighed from the busy times of this many calls of rebalance() (steps), a quarter of
-  // the way toward the measured speeds, and only when they differ from the shares by more
-  // than kDeadBand: equal cores then keep equal shares instead of chasing the timer's noise,
-  // and unequal ones are followed within a thousand steps or so (the speeds on the VM change
-  // over minutes).
-  static constexpr int kInterval = 64;
-  static constexpr double kStep = 0.25, kDeadBand = 0.01;
+  // Re-weighed from the busy times of this many calls of rebalance() (steps).
+  static constexpr int kInterval = 32;
   // No thread's share leaves [kFloor, 2 − kFloor] / threads, whatever the clocks say.
   static constexpr double kFloor = 0.5;
 
@@ -50,7 +44,8 @@ class ThreadShares {
   }
 
   // Once a step, outside parallel regions: every kInterval steps, each thread's speed (share
-  // per busy second) moves its share (see kStep). `threads` is the team size the loops use.
+  // per busy second) sets its new share, halfway from the old one so a noisy interval moves
+  // little. `threads` is the team size the loops use.
   void rebalance(int threads) {
     if (threads <= 1 || threads > kMaxThreads) return;
     if (static_cast<int>(cut_.size()) != threads + 1) reset(threads);
@@ -67,15 +62,11 @@ class ThreadShares {
       total += speed[t];
     }
     if (!all_busy || !(total < std::numeric_limits<double>::infinity())) return;  // a thread had no work: nothing to learn
-    double off = 0;
-    for (std::size_t t = 0; t < speed.size(); ++t) off = std::max(off, std::abs(speed[t] / total - (cut_[t + 1] - cut_[t])));
-    if (off <= kDeadBand) return;
     const double lo = kFloor / threads, hi = (2.0 - kFloor) / threads;
     std::vector<double> share(speed.size());
     double sum = 0;
     for (std::size_t t = 0; t < speed.size(); ++t) {
-      const double now = cut_[t + 1] - cut_[t];
-      share[t] = std::clamp(now + kStep * (speed[t] / total - now), lo, hi);
+      share[t] = std::clamp(0.5 * (cut_[t + 1] - cut_[t]) + 0.5 * speed[t] / total, lo, hi);
       sum += share[t];
     }
     for (std::size_t t = 0; t < share.size(); ++t) cut_[t + 1] = cut_[t] + share[t] / sum;
