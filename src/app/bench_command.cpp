@@ -8,7 +8,6 @@
 #include <memory>
 
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <spdlog/spdlog.h>
 
 #include "app/commands.hpp"
@@ -101,7 +100,6 @@ void add_bench_command(CLI::App& app) {
     const double cs = comm.distributed() ? total_contacts * static_cast<double>(o->steps) / s : static_cast<double>(contact_steps) / s;
     const double mean_Z = 2.0 * total_contacts / n;
     const int threads = omp_get_max_threads();
-    const std::string shares = fmt::format("{:.3f}", fmt::join(sim.thread_shares(), " "));
     if (comm.rank() != 0) return;
     if (o->json) {
       std::string phases;
@@ -110,9 +108,9 @@ void add_bench_command(CLI::App& app) {
       std::puts(fmt::format("{{\"n\": {}, \"steps\": {}, \"ranks\": {}, \"threads\": {}, \"seconds\": {:.6g}, "
                             "\"particle_steps_per_s\": {:.6g}, \"contact_steps_per_s\": {:.6g}, \"mean_Z\": {:.6g}, \"phi\": {:.6g}, "
                             "\"rebuilds\": {}, \"bytes_sent_per_rank_step\": {:.6g}, \"communication_seconds\": {:.6g}, "
-                            "\"imbalance\": {:.6g}, \"ghosts_per_own\": {:.6g}, \"thread_shares\": [{}], \"phase_seconds\": {{{}}}}}",
+                            "\"imbalance\": {:.6g}, \"ghosts_per_own\": {:.6g}, \"phase_seconds\": {{{}}}}}",
                             sim.total_particles(), o->steps, comm.size(), threads, s, ps, cs, mean_Z, sim.filling_factor(), sim.rebuilds(),
-                            bytes_per_step, comm_s, imbalance, ghost_ratio, fmt::format("{:.6g}", fmt::join(sim.thread_shares(), ", ")), phases)
+                            bytes_per_step, comm_s, imbalance, ghost_ratio, phases)
                     .c_str());
       return;
     }
@@ -122,7 +120,6 @@ void add_bench_command(CLI::App& app) {
       std::puts(fmt::format("  most bytes sent by a rank per step {:.4g}; most time in communication {:.3f} s; imbalance {:.3f} "
                             "(max/mean own particles); ghosts per own particle {:.3f} (most of a rank)", bytes_per_step, comm_s, imbalance, ghost_ratio).c_str());
     std::puts(fmt::format("  particle-steps/s {:.4g}   contact-steps/s {:.4g}   <Z> {:.4f}   rebuilds {}", ps, cs, mean_Z, sim.rebuilds()).c_str());
-    if (threads > 1) std::puts(fmt::format("  thread shares {} (thread 0 first; OMP_PROC_BIND=true keeps them on their cores)", shares).c_str());
     for (int p = 0; p < static_cast<int>(Phase::Count); ++p) {
       const double ph = sim.timers().seconds(static_cast<Phase>(p));
       std::puts(fmt::format("  {:<20} {:8.3f} s  {:5.1f} %  {:7.2f} ns/particle-step", kPhaseNames[p], ph, 100 * ph / s,

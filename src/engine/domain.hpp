@@ -8,7 +8,6 @@
 #include <cstdint>
 #include <vector>
 
-#include "engine/thread_shares.hpp"
 #include "space/neighbour_search.hpp"
 #include "space/periodic_box.hpp"
 #include "state/particles.hpp"
@@ -56,32 +55,18 @@ class Domain {
   Sums sum_blocks(std::int64_t n, Sums init, BlockFn&& block) const {
     const std::int64_t blocks = n <= 0 ? 0 : std::max<std::int64_t>(1, n / kBlock);
     std::vector<Sums> partial(static_cast<std::size_t>(blocks));
-    // Each thread its share of the blocks (ThreadShares: contiguous, sized to its speed).
-#pragma omp parallel if (blocks > parallel_min_ / kBlock)
-    {
-      const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
-      const auto [first, last] = shares_.range(blocks, tid, nt);
-      const double start = omp_get_wtime();
-      for (std::int64_t blk = first; blk < last; ++blk)
-        partial[static_cast<std::size_t>(blk)] = block(blk * kBlock, blk + 1 == blocks ? n : (blk + 1) * kBlock);
-      shares_.add_busy(tid, nt, omp_get_wtime() - start);
-    }
+#pragma omp parallel for schedule(static) if (blocks > parallel_min_ / kBlock)
+    for (std::int64_t blk = 0; blk < blocks; ++blk)
+      partial[static_cast<std::size_t>(blk)] = block(blk * kBlock, blk + 1 == blocks ? n : (blk + 1) * kBlock);
     for (const Sums& s : partial) init += s;
     return init;
   }
-
-  // Which items of a parallel loop each thread takes; the loops over particles and slots of
-  // the step use it (sum_blocks, the drift, the pack), so a thread keeps its particles and
-  // their contacts in its own cache from phase to phase. Scheduling state, not physics:
-  // changed through a const Domain (the loops get one), hence mutable.
-  ThreadShares& shares() const { return shares_; }
 
  private:
   PeriodicBox box_;
   double L_ = 0, inv_L_ = 0;
   std::int64_t parallel_min_ = 2048;
   NeighbourSearch search_;
-  mutable ThreadShares shares_;
 };
 
 }  // namespace dustdem

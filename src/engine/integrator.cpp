@@ -46,14 +46,8 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
   // one path) changes only the speed.
   const bool small = is_small_rotation(w_bound * w_bound, dt);
   double v2max = 0, finite_probe = 0;
-  ThreadShares& shares = dom.shares();
-#pragma omp parallel reduction(max : v2max) reduction(+ : finite_probe) if (dom.parallel(n))
-  {
-  const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
-  const auto [first, last] = shares.range(n, tid, nt);
-  const double start = omp_get_wtime();
-#pragma omp simd reduction(max : v2max) reduction(+ : finite_probe)
-  for (std::int64_t k = first; k < last; ++k) {
+#pragma omp parallel for simd schedule(static) reduction(max : v2max) reduction(+ : finite_probe) if (dom.parallel(n))
+  for (std::int64_t k = 0; k < n; ++k) {
     vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];  // MODEL §5 step 1
     wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
     const double v2 = vx[k] * vx[k] + vy[k] * vy[k] + vz[k] * vz[k];
@@ -66,8 +60,6 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
     const Quat q0{qw[k], qx[k], qy[k], qz[k]};
     const Quat q = small ? rotate_small(q0, {wx[k], wy[k], wz[k]}, dt) : q0;
     qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
-  }
-  shares.add_busy(tid, nt, omp_get_wtime() - start);
   }
   if (!small) {
 #pragma omp parallel for schedule(static) if (dom.parallel(n))

@@ -46,20 +46,13 @@ class PackedParticles {
     const double* __restrict qz = p.qz.data();
     // A stream over 13 arrays into 2 MB of records at 2^14: bound by memory traffic, about
     // 2.7 ns per particle-step here, paid back by the vector pass's contiguous loads.
-    ThreadShares& shares = dom.shares();
-#pragma omp parallel if (dom.parallel(n))
-    {
-    const int nt = omp_get_num_threads(), tid = omp_get_thread_num();
-    const auto [first, last] = shares.range(n, tid, nt);
-    const double start = omp_get_wtime();
-    for (std::int64_t k = first; k < last; ++k) {
+#pragma omp parallel for schedule(static) if (dom.parallel(n))
+    for (std::int64_t k = 0; k < n; ++k) {
       double* __restrict r = out + k * lanes::kPackedStride;
       r[lanes::kPx] = x[k]; r[lanes::kPy] = y[k]; r[lanes::kPz] = z[k];
       r[lanes::kVx] = vx[k]; r[lanes::kVy] = vy[k]; r[lanes::kVz] = vz[k];
       r[lanes::kWx] = wx[k]; r[lanes::kWy] = wy[k]; r[lanes::kWz] = wz[k];
       r[lanes::kQw] = qw[k]; r[lanes::kQx] = qx[k]; r[lanes::kQy] = qy[k]; r[lanes::kQz] = qz[k];
-    }
-    shares.add_busy(tid, nt, omp_get_wtime() - start);
     }
   }
 

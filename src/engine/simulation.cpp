@@ -1,7 +1,5 @@
 #include "engine/simulation.hpp"
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -96,7 +94,6 @@ void Simulation::step() {
   timers_.run(Phase::Forces, [&] { evaluate_forces(true); });    // steps 5-6, per slot
   timers_.run(Phase::Removal, [&] { remove_broken(); });         // step 4: broken contacts
   timers_.run(Phase::GatherKick, [&] { gather_and_kick(); });    // steps 5-6 per particle, step 7
-  dom_.shares().rebalance(omp_get_max_threads());                // the threads' shares follow their speeds
   ++step_;
 }
 

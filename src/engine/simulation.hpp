@@ -105,9 +105,6 @@ class Simulation {
 
   PhaseTimers& timers() { return timers_; }
   std::int64_t rebuilds() const { return candidates_.rebuilds(); }
-  // Each thread's share of the parallel loops (ThreadShares; empty before a parallel step).
-  std::vector<double> thread_shares() const { return dom_.shares().shares(); }
-  void fix_thread_shares(const std::vector<double>& s) { dom_.shares().fix_shares(s); }
   // Recompute forces from the current state without advancing φ (after tests set velocities).
   void refresh_forces();
 
