@@ -67,7 +67,8 @@ class GatherIndex {
   void renumber(std::int32_t particle, std::int32_t from, std::int32_t to);
   // 32-bit counts and entries, rows of 4 to start with: the gather reads a particle's whole
   // row, so a row of 4 entries is 16 bytes where 8 int64 entries were a 64-byte line (the
-  // BCCA start has ⟨Z⟩ ≈ 2; a particle with more grows every row).
+  // BCCA start has ⟨Z⟩ ≈ 2). A rebuild that finds a particle with 4 or more contacts doubles
+  // every row (8 or 16 entries in compressed states: 32 or 64 bytes).
   std::int64_t capacity_ = 4;
   std::vector<std::int32_t> count_;  // entries per particle
   std::vector<std::int32_t> entry_;  // 2 slot + side; row k: [k capacity, k capacity + count_[k])
