@@ -13,7 +13,7 @@ namespace dustdem {
 
 namespace {
 
-void store(std::vector<double>& x, std::vector<double>& y, std::vector<double>& z, std::size_t k, Vec3 v) {
+void store(DoubleArray& x, DoubleArray& y, DoubleArray& z, std::size_t k, Vec3 v) {
   x[k] = v.x; y[k] = v.y; z[k] = v.z;
 }
 

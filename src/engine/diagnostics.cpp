@@ -7,7 +7,7 @@
 namespace dustdem {
 
 namespace {
-Vec3 load(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& z, std::size_t k) {
+Vec3 load(const DoubleArray& x, const DoubleArray& y, const DoubleArray& z, std::size_t k) {
   return {x[k], y[k], z[k]};
 }
 }  // namespace

@@ -72,7 +72,7 @@ class Simulation {
   const PeriodicBox& box() const { return dom_.box(); }
 
   // x = δ/δ0 per contact slot, from the last force evaluation.
-  const std::vector<double>& contact_x() const { return out_.x; }
+  const DoubleArray& contact_x() const { return out_.x; }
 
   // Under a domain decomposition these (and energies, contact_records, export_state) are
   // collective: every rank must call them at the same point; they return the whole system's.

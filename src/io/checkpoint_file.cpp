@@ -21,14 +21,14 @@ std::string path_in(std::string_view group, std::string_view name) { return fmt:
 class Writer {
  public:
   Writer(const h5::File& h, Fnv1a& sum) : h_(h), sum_(sum) {}
-  template <class T>
-  void write(const std::string& name, const std::vector<T>& v, std::size_t cols = 1) {
+  template <class T, class A>
+  void write(const std::string& name, const std::vector<T, A>& v, std::size_t cols = 1) {
     h_.write(name, v, cols);
     sum_.add(v);
   }
   // One dataset per field of a record's table: column arrays, or length-1 scalars.
-  template <class R, class T>
-  void columns(std::string_view group, const R& rec, std::span<const Field<R, std::vector<T>>> table) {
+  template <class R, class Array>
+  void columns(std::string_view group, const R& rec, std::span<const Field<R, Array>> table) {
     for (const auto& f : table) write(path_in(group, f.name), rec.*f.member);
   }
   template <class R, class T>
@@ -61,16 +61,18 @@ class Reader {
     return v;
   }
   // Reads every column of a table; all must have the same length, which is returned.
-  template <class R, class T>
-  std::size_t columns(std::string_view group, R& rec, std::span<const Field<R, std::vector<T>>> table,
+  template <class R, class Array>
+  std::size_t columns(std::string_view group, R& rec, std::span<const Field<R, Array>> table,
                       std::vector<std::string> also = {}) {
+    using T = typename Array::value_type;
     auto names = names_of(table);
     names.insert(names.end(), also.begin(), also.end());
     expect_exactly(group, names);
     std::size_t rows = 0;
     for (const auto& f : table) {
       const std::string name = path_in(group, f.name);
-      rec.*f.member = &f == table.data() ? read<T>(name) : read_rows<T>(name, rows);
+      const std::vector<T> v = &f == table.data() ? read<T>(name) : read_rows<T>(name, rows);
+      (rec.*f.member).assign(v.begin(), v.end());
       rows = (rec.*f.member).size();
     }
     return rows;
@@ -114,12 +116,12 @@ std::vector<std::int64_t> widen(const std::vector<std::int32_t>& v) { return {v.
 // Every dataset in one fixed order: the checksum depends on it.
 void write_all(Writer& w, const CheckpointData& d) {
   const EngineState& e = d.engine;
-  w.columns<Particles, double>("particles", e.particles, kParticleFields);
+  w.columns<Particles, DoubleArray>("particles", e.particles, kParticleFields);
   w.write("particles/id", e.particles.id);
-  w.columns<ContactMap, double>("contacts", e.contacts, kContactFields);
+  w.columns<ContactMap, DoubleArray>("contacts", e.contacts, kContactFields);
   w.write("contacts/index_a", widen(e.contacts.a));
   w.write("contacts/index_b", widen(e.contacts.b));
-  w.columns<SlotOutputs, double>("slot_outputs", e.slot_outputs, kSlotOutputFields);
+  w.columns<SlotOutputs, DoubleArray>("slot_outputs", e.slot_outputs, kSlotOutputFields);
   std::vector<std::int64_t> cand;
   for (const auto& c : e.candidates) cand.insert(cand.end(), {c.a, c.b});
   w.write("candidates", cand, 2);
@@ -153,14 +155,14 @@ std::vector<std::string> names_in(std::span<const Field<R, T>> table) {
 // The mirror of write_all, dataset for dataset.
 void read_all(Reader& r, CheckpointData& d, const std::string& path) {
   EngineState& e = d.engine;
-  const std::size_t n = r.columns<Particles, double>("particles", e.particles, kParticleFields, {"id"});
+  const std::size_t n = r.columns<Particles, DoubleArray>("particles", e.particles, kParticleFields, {"id"});
   e.particles.id = r.read_rows<std::int64_t>("particles/id", n);
-  const std::size_t nc = r.columns<ContactMap, double>("contacts", e.contacts, kContactFields, {"index_a", "index_b"});
+  const std::size_t nc = r.columns<ContactMap, DoubleArray>("contacts", e.contacts, kContactFields, {"index_a", "index_b"});
   e.contacts.a = narrow_indices(r.read_rows<std::int64_t>("contacts/index_a", nc), n, path + ": contacts/index_a");
   e.contacts.b = narrow_indices(r.read_rows<std::int64_t>("contacts/index_b", nc), n, path + ": contacts/index_b");
   e.contacts.key.resize(nc);
   for (std::size_t s = 0; s < nc; ++s) e.contacts.key[s] = pair_key(e.particles.id[e.contacts.a[s]], e.particles.id[e.contacts.b[s]]);
-  const std::size_t ns = r.columns<SlotOutputs, double>("slot_outputs", e.slot_outputs, kSlotOutputFields);
+  const std::size_t ns = r.columns<SlotOutputs, DoubleArray>("slot_outputs", e.slot_outputs, kSlotOutputFields);
   if (ns != nc) throw std::runtime_error(fmt::format("{}: slot_outputs have {} rows for {} contacts", path, ns, nc));
   e.slot_outputs.broken.assign(nc, 0);
   const auto cand = r.read<std::int64_t>("candidates", 2);

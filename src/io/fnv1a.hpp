@@ -13,8 +13,8 @@ class Fnv1a {
     const auto* p = static_cast<const unsigned char*>(data);
     for (std::size_t k = 0; k < bytes; ++k) { h_ ^= p[k]; h_ *= 0x100000001b3ull; }
   }
-  template <class T>
-  void add(const std::vector<T>& v) { add(v.data(), v.size() * sizeof(T)); }
+  template <class T, class A>
+  void add(const std::vector<T, A>& v) { add(v.data(), v.size() * sizeof(T)); }
   // As stored in an int64 attribute (same bits).
   std::int64_t value() const {
     std::int64_t stored;

@@ -212,11 +212,11 @@ Handle open_attr(const File& f, const std::string& key, const std::string& on) {
 
 }  // namespace
 
-void File::write(const std::string& name, const std::vector<double>& data, std::size_t cols) const {
+void File::write(const std::string& name, std::span<const double> data, std::size_t cols) const {
   unsaved_ = in_memory_;
   write_raw(*this, name, H5T_NATIVE_DOUBLE, data.data(), data.size() / cols, cols);
 }
-void File::write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const {
+void File::write(const std::string& name, std::span<const std::int64_t> data, std::size_t cols) const {
   unsaved_ = in_memory_;
   write_raw(*this, name, H5T_NATIVE_INT64, data.data(), data.size() / cols, cols);
 }

@@ -4,6 +4,7 @@
 #include <hdf5.h>
 
 #include <cstdint>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -55,8 +56,8 @@ class File {
   // Names of the objects in a group, in name order (throws if it is not a group).
   std::vector<std::string> list(const std::string& group) const;
 
-  void write(const std::string& name, const std::vector<double>& data, std::size_t cols) const;
-  void write(const std::string& name, const std::vector<std::int64_t>& data, std::size_t cols) const;
+  void write(const std::string& name, std::span<const double> data, std::size_t cols) const;
+  void write(const std::string& name, std::span<const std::int64_t> data, std::size_t cols) const;
   // Reads a 2-D (or, with cols = 1, 1-D) dataset; checks the column count.
   // The first dimension of a dataset, without reading it (to check it before allocating).
   std::size_t rows(const std::string& name) const;

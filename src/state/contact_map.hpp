@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "util/field_table.hpp"
+#include "util/staggered_allocator.hpp"
 #include "vec3.hpp"
 
 namespace dustdem {
@@ -20,10 +21,10 @@ class ContactMap {
   // Slot arrays (SoA). a, b: storage indices of the two particles.
   std::vector<std::int32_t> a, b;
   std::vector<std::uint64_t> key;
-  std::vector<double> bax, bay, baz;  // body-frame pointer of a (MODEL §4.1 option a)
-  std::vector<double> bbx, bby, bbz;  // body-frame pointer of b
-  std::vector<double> phi;            // twisting angle [rad]
-  std::vector<double> npx, npy, npz;  // previous normal n_c (MODEL §4.3)
+  DoubleArray bax, bay, baz;  // body-frame pointer of a (MODEL §4.1 option a)
+  DoubleArray bbx, bby, bbz;  // body-frame pointer of b
+  DoubleArray phi;            // twisting angle [rad]
+  DoubleArray npx, npy, npz;  // previous normal n_c (MODEL §4.3)
 
   std::size_t size() const { return a.size(); }
   // -1 when absent.
@@ -66,7 +67,7 @@ class ContactMap {
   std::vector<std::int64_t> table_slot_;  // -1: empty
 };
 
-using ContactField = Field<ContactMap, std::vector<double>>;
+using ContactField = Field<ContactMap, DoubleArray>;
 
 // Every floating-point field of a contact slot (the particle indices and the key are integers).
 inline constexpr ContactField kContactFields[] = {

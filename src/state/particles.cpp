@@ -3,8 +3,8 @@
 namespace dustdem {
 
 namespace {
-template <class T>
-void apply_order(std::vector<T>& v, const std::vector<std::int64_t>& order, std::vector<T>& scratch) {
+template <class Array>
+void apply_order(Array& v, const std::vector<std::int64_t>& order, Array& scratch) {
   scratch.resize(v.size());
   for (std::size_t k = 0; k < order.size(); ++k) scratch[k] = v[order[k]];
   v.swap(scratch);
@@ -19,7 +19,7 @@ void Particles::resize(std::size_t n) {
 }
 
 void Particles::permute(const std::vector<std::int64_t>& order) {
-  std::vector<double> scratch;
+  DoubleArray scratch;
   for (const auto& f : kParticleFields) apply_order(this->*f.member, order, scratch);
   std::vector<std::int64_t> ids;
   apply_order(id, order, ids);

@@ -5,16 +5,17 @@
 #include <vector>
 
 #include "util/field_table.hpp"
+#include "util/staggered_allocator.hpp"
 
 namespace dustdem {
 
 struct Particles {
-  std::vector<double> x, y, z;           // position [m], inside the box
-  std::vector<double> vx, vy, vz;        // velocity [m/s] (box frame, MODEL §6)
-  std::vector<double> wx, wy, wz;        // angular velocity [rad/s], lab frame
-  std::vector<double> qw, qx, qy, qz;    // orientation quaternion, body -> lab
-  std::vector<double> fx, fy, fz;        // force [N]
-  std::vector<double> tx, ty, tz;        // torque [N m]
+  DoubleArray x, y, z;           // position [m], inside the box
+  DoubleArray vx, vy, vz;        // velocity [m/s] (box frame, MODEL §6)
+  DoubleArray wx, wy, wz;        // angular velocity [rad/s], lab frame
+  DoubleArray qw, qx, qy, qz;    // orientation quaternion, body -> lab
+  DoubleArray fx, fy, fz;        // force [N]
+  DoubleArray tx, ty, tz;        // torque [N m]
   std::vector<std::int64_t> id;          // stable id = row in the aggregate file
 
   std::size_t size() const { return id.size(); }
@@ -24,7 +25,7 @@ struct Particles {
   void permute(const std::vector<std::int64_t>& order);
 };
 
-using ParticleField = Field<Particles, std::vector<double>>;
+using ParticleField = Field<Particles, DoubleArray>;
 
 // Every floating-point field of a particle (the id is kept apart: it is an integer).
 inline constexpr ParticleField kParticleFields[] = {

@@ -6,16 +6,17 @@
 #include <vector>
 
 #include "util/field_table.hpp"
+#include "util/staggered_allocator.hpp"
 
 namespace dustdem {
 
 struct SlotOutputs {
-  std::vector<double> fx, fy, fz;     // total force on end a [N] (on b: the opposite)
-  std::vector<double> tax, tay, taz;  // torque on end a [N m]
-  std::vector<double> tbx, tby, tbz;  // torque on end b [N m]
-  std::vector<double> d;              // centre distance [m]
-  std::vector<double> x;              // x = δ/δ0
-  std::vector<double> F_jkr, F_damp;  // normal force scalars [N], + repulsive
+  DoubleArray fx, fy, fz;     // total force on end a [N] (on b: the opposite)
+  DoubleArray tax, tay, taz;  // torque on end a [N m]
+  DoubleArray tbx, tby, tbz;  // torque on end b [N m]
+  DoubleArray d;              // centre distance [m]
+  DoubleArray x;              // x = δ/δ0
+  DoubleArray F_jkr, F_damp;  // normal force scalars [N], + repulsive
   std::vector<std::uint8_t> broken;   // 1: the contact broke in this pass (not kept across steps)
 
   std::size_t size() const { return d.size(); }
@@ -24,7 +25,7 @@ struct SlotOutputs {
   void erase(std::size_t k);
 };
 
-using SlotOutputField = Field<SlotOutputs, std::vector<double>>;
+using SlotOutputField = Field<SlotOutputs, DoubleArray>;
 
 inline constexpr SlotOutputField kSlotOutputFields[] = {
     {"fx", "N", &SlotOutputs::fx},       {"fy", "N", &SlotOutputs::fy},       {"fz", "N", &SlotOutputs::fz},
