@@ -1,8 +1,8 @@
 // Where the particle and contact-slot arrays lie (util/staggered_allocator.hpp): every array on a
 // 64-byte line, and the arrays a particle pass reads together on different lines of a page, so
-// element i of each does not fall into one L1 set. With std::vector<double> every array of a
-// 2^14-particle state is a 131072-byte block that glibc maps on its own pages, all at the same
-// page offset: the second test case fails for that placement.
+// element i of each does not fall into one L1 set. With std::vector<double> the arrays of a
+// 2^14-particle state are 131072-byte blocks at page offset 16 (mapped) or 16 bytes apart (from
+// the heap): the second test case fails for either placement.
 #include <doctest/doctest.h>
 
 #include <cstdint>
@@ -19,15 +19,17 @@ using namespace dustdem;
 
 namespace {
 
-std::uintptr_t page_offset(const double* p) { return reinterpret_cast<std::uintptr_t>(p) % 4096; }
+// The line of its page an array starts on (0 … 63): arrays on the same line put element i in
+// the same L1 set.
+std::uintptr_t line_in_page(const double* p) { return reinterpret_cast<std::uintptr_t>(p) % 4096 / 64; }
 
 template <class Record, class Table>
-std::set<std::uintptr_t> page_offsets(const Record& r, const Table& table) {
+std::set<std::uintptr_t> lines_in_page(const Record& r, const Table& table) {
   std::set<std::uintptr_t> out;
   for (const auto& f : table) {
     const double* p = (r.*f.member).data();
     CHECK(reinterpret_cast<std::uintptr_t>(p) % 64 == 0);
-    out.insert(page_offset(p));
+    out.insert(line_in_page(p));
   }
   return out;
 }
@@ -40,29 +42,38 @@ TEST_CASE("63 blocks allocated one after the other start on 63 different lines o
   for (auto& a : arrays) {
     a.resize(16384);
     CHECK(reinterpret_cast<std::uintptr_t>(a.data()) % 64 == 0);
-    offsets.insert(page_offset(a.data()));
+    offsets.insert(line_in_page(a.data()));
   }
   CHECK(offsets.size() == 63);
-  CHECK(offsets.count(0) == 0);  // the line before each block holds the address to free
+  CHECK(offsets.count(0) == 0);  // the word before each block holds the address to free
 }
 
 TEST_CASE("the fields of a 2^14-particle state, its contacts and slot outputs lie on different lines") {
   Particles p;
   p.resize(16384);
-  CHECK(page_offsets(p, kParticleFields).size() == std::size(kParticleFields));
+  CHECK(lines_in_page(p, kParticleFields).size() == std::size(kParticleFields));
 
-  // A permutation swaps each field with the scratch array in turn: still all different.
+  // Re-sorts with other arrays allocated in between (as a run allocates between re-sorts):
+  // every field keeps its line. With the fields swapped against the scratch array, 40 re-sorts
+  // with 20 allocations between them leave the 19 fields on 3 lines.
+  const std::set<std::uintptr_t> before = lines_in_page(p, kParticleFields);
   std::vector<std::int64_t> order(p.size());
   std::iota(order.rbegin(), order.rend(), 0);
-  p.permute(order);
-  CHECK(page_offsets(p, kParticleFields).size() == std::size(kParticleFields));
+  for (int resort = 0; resort < 40; ++resort) {
+    p.permute(order);
+    std::vector<DoubleArray> others;
+    for (int k = 0; k < 20; ++k) others.emplace_back(64);
+  }
+  CHECK(lines_in_page(p, kParticleFields) == before);
+  CHECK(p.id[0] == 0);  // an even number of reversals
+  CHECK(p.qw[5] == 1.0);
 
   ContactMap c;
   for (const auto& f : kContactFields) (c.*f.member).resize(32768);
-  CHECK(page_offsets(c, kContactFields).size() == std::size(kContactFields));
+  CHECK(lines_in_page(c, kContactFields).size() == std::size(kContactFields));
   SlotOutputs out;
   out.resize(32768);
-  CHECK(page_offsets(out, kSlotOutputFields).size() == std::size(kSlotOutputFields));
+  CHECK(lines_in_page(out, kSlotOutputFields).size() == std::size(kSlotOutputFields));
 }
 
 TEST_CASE("the arrays behave as vectors: growth, copies and values kept") {
