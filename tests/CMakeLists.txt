@@ -56,6 +56,12 @@ add_test(NAME test_ensemble
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/ensemble.sh
                  ${CMAKE_BINARY_DIR}/test_scratch/ensemble)
 
+# tools/carry_run.sh: a run carried to a fresh folder (as to a fresh machine) resumes bit for bit,
+# also when saved while dustdem writes; bad use refused.
+add_test(NAME test_carry_run
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_carry_run.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/carry_run.sh
+                 ${CMAKE_BINARY_DIR}/test_scratch/carry_run)
+
 # run.xdmf read by ParaView (pvbatch) on a tiny run; skipped (exit 77) without paraview,
 # python3-paraview and h5py.
 add_test(NAME test_paraview
