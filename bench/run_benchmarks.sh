@@ -62,25 +62,34 @@ done
 
 echo "== compressed workloads (cached compression of the 2^14 BCCA, seed 11, C_v = 1e-5: phi = 0.1 and 0.3)"
 # Made once (about 10 min on 2 threads): stopped at step 789801 (phi = 0.100, a checkpoint),
-# then resumed to phi = 0.3 (step 972903). A cache another checkpoint schema wrote is remade.
+# then resumed to phi = 0.3 (step 972903). The two checkpoints are copied out of the run, since
+# the run keeps only its last two (those the resume writes at the snapshots displace the first).
+# A cache another checkpoint schema wrote is remade.
 comp=$cache/compressed_2p14
-for ckpt in "$comp"/checkpoints/ckpt_*.h5; do
+phi01=$cache/compressed_2p14_phi0.1.h5 phi03=$cache/compressed_2p14_phi0.3.h5
+for ckpt in "$phi01" "$phi03"; do
   if [ -f "$ckpt" ] && ! "$dustdem" bench --checkpoint "$ckpt" --steps 1 --threads 1 > /dev/null 2>&1; then
     echo "cached $ckpt is not readable by this dustdem: remaking the compressed workloads"
-    rm -rf "$comp"
+    rm -rf "$comp" "$phi01" "$phi03"
     break
   fi
 done
-if [ ! -f "$comp/checkpoints/ckpt_972903.h5" ]; then
+if [ ! -f "$phi01" ] || [ ! -f "$phi03" ]; then
+  rm -rf "$comp"
+  t0=$(date +%s.%N)
   "$dustdem" aggregate --n 16384 --seed 11 -o "$cache/agg_16384_s11.h5" --force > /dev/null 2>&1
   "$dustdem" compress "$cache/agg_16384_s11.h5" -o "$comp" --cv 1e-5 --kn 0.1 --phi-stop 0.3 --max-steps 789801 \
     --checkpoint-minutes 600 --progress-seconds 60 --force > "$cache/compressed_2p14.log" 2>&1
+  cp "$comp/checkpoints/ckpt_789801.h5" "$phi01"
   "$dustdem" resume "$comp" --max-steps 0 >> "$cache/compressed_2p14.log" 2>&1
+  cp "$comp/checkpoints/ckpt_972903.h5" "$phi03"
+  # The issue's "whole run": this compression from the start to phi = 0.3, OpenMP's default threads.
+  echo "whole run (2^14 seed 11, C_v = 1e-5, start to phi = 0.3, 972903 steps): $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN {printf "%.1f", b - a}') s"
 fi
-for ckpt in "$comp"/checkpoints/ckpt_789801.h5 "$comp"/checkpoints/ckpt_972903.h5; do
+for ckpt in "$phi01" "$phi03"; do
   for t in 1 2; do "$dustdem" bench --checkpoint "$ckpt" --steps 1000 --threads $t; done
 done
 
 echo "== cost per particle-step at phi = 0.3 against the start (alternated, 2 threads)"
 [ -f "$cache/agg_16384_s11.h5" ] || "$dustdem" aggregate --n 16384 --seed 11 -o "$cache/agg_16384_s11.h5" --force > /dev/null 2>&1
-bash bench/compare_workloads.sh "$dustdem" "$cache/agg_16384_s11.h5" "$comp/checkpoints/ckpt_972903.h5" 2 5 800
+bash bench/compare_workloads.sh "$dustdem" "$cache/agg_16384_s11.h5" "$phi03" 2 5 800
