@@ -66,7 +66,7 @@ echo "== compressed workloads (cached compression of the 2^14 BCCA, seed 11, C_v
 # the run keeps only its last two (those the resume writes at the snapshots displace the first).
 # A cache another checkpoint schema wrote is remade.
 comp=$cache/compressed_2p14
-phi01=$cache/compressed_2p14_phi0.1.h5 phi03=$cache/compressed_2p14_phi0.3.h5
+phi01=$cache/ckpt_789801_phi0.1.h5 phi03=$cache/ckpt_972903_phi0.3.h5  # ckpt_*: compare_builds.sh benches it as a checkpoint
 for ckpt in "$phi01" "$phi03"; do
   if [ -f "$ckpt" ] && ! "$dustdem" bench --checkpoint "$ckpt" --steps 1 --threads 1 > /dev/null 2>&1; then
     echo "cached $ckpt is not readable by this dustdem: remaking the compressed workloads"

@@ -62,6 +62,11 @@ add_test(NAME test_carry_run
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_carry_run.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/carry_run.sh
                  ${CMAKE_BINARY_DIR}/test_scratch/carry_run)
 
+# tools/paper_runs.sh on a tiny stand-in: run, finish, carry, restore on a "fresh machine", refuse a stale copy.
+add_test(NAME test_paper_runs
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_runs.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/paper_runs.sh
+                 ${CMAKE_BINARY_DIR}/test_scratch/paper_runs)
+
 # run.xdmf read by ParaView (pvbatch) on a tiny run; skipped (exit 77) without paraview,
 # python3-paraview and h5py.
 add_test(NAME test_paraview

@@ -4,15 +4,16 @@
 #
 #   bash tools/paper_runs.sh run  RUN [--threads N]   # start, or resume (restoring the carried state
 #                                                     # on a machine that lacks the run), to phi = 0.3;
-#                                                     # at the end analyse, draw, copy into docs/
-#   bash tools/paper_runs.sh save RUN                 # carry RUN's state into the tracked folder
+#                                                     # at the end carry it, analyse, draw, copy into docs/
+#   bash tools/paper_runs.sh save RUN                 # carry RUN's state (and the binary) into the tracked folder
 #   bash tools/paper_runs.sh list                     # the runs, their settings and where each stands
 #
 # Runs live in runs/paper-2p14/RUN (ignored by git), their carried state in
 # docs/reproduction/paper-2p14/carry/RUN (tools/carry_run.sh), the finished figures and CSVs in
-# docs/reproduction/paper-2p14/RUN. Each run keeps the binary it was started with in
-# runs/paper-2p14/bin/dustdem (copied from build/ if missing; bin/COMMIT says which commit), so that
-# every stint of a run uses the same code; dustdem continues a run bit for bit on any thread count.
+# docs/reproduction/paper-2p14/RUN. Every stint of every run uses one binary,
+# runs/paper-2p14/bin/dustdem, carried too (carry/bin): it is built once for x86-64-v4 (AVX-512), not
+# -march=native, so that it runs, and gives the same numbers, on any such machine. dustdem continues
+# a run bit for bit on any thread count.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -24,69 +25,112 @@ ice-fiducial   ice    1e-7  0.01
 ice-cv1e-7     ice    1e-7  0.1
 ice-cv3e-7     ice    3e-7  0.1
 '
-work=$root/runs/paper-2p14 carry=$root/docs/reproduction/paper-2p14/carry docs=$root/docs/reproduction/paper-2p14
+work=$root/runs/paper-2p14 docs=$root/docs/reproduction/paper-2p14
+carry=$docs/carry arch=x86-64-v4 n=16384 phi_stop=0.3
+# For tests only (tests/test_paper_runs.sh): other folders, a tiny N and phi_stop, a given binary.
+if [ -n "${PAPER_RUNS_TEST_DIR:-}" ]; then
+  work=$PAPER_RUNS_TEST_DIR/runs docs=$PAPER_RUNS_TEST_DIR/docs carry=$PAPER_RUNS_TEST_DIR/docs/carry
+  n=${PAPER_RUNS_TEST_N:-64} phi_stop=${PAPER_RUNS_TEST_PHI_STOP:-0.03}
+fi
 
 usage() { echo "usage: $0 run RUN [--threads N] | save RUN | list   (RUN: $(echo "$runs_table" | awk 'NF {printf "%s ", $1}'))" >&2; exit 2; }
-settings() {  # settings RUN: "material cv kn", or exit 2 for an unknown run
-  local row
-  row=$(echo "$runs_table" | awk -v r="$1" '$1 == r {print $2, $3, $4}')
-  [ -n "$row" ] || { echo "$0: unknown run '$1'" >&2; usage; }
-  echo "$row"
+die() { echo "$0: $*" >&2; exit 1; }
+settings() {  # settings RUN: "material cv kn"; empty for an unknown run
+  echo "$runs_table" | awk -v r="$1" '$1 == r {print $2, $3, $4}'
 }
-binary() {  # the run folder's own binary, made from build/ on first use
-  if [ ! -x "$work/bin/dustdem" ]; then
-    [ -x "$root/build/dustdem" ] || { echo "$0: no build/dustdem: build first (bash tools/test.sh or cmake)" >&2; exit 1; }
+newest_step() { find "$1/checkpoints" -maxdepth 1 -name 'ckpt_*.h5' -printf '%f\n' 2>/dev/null | sed -n 's/^ckpt_\([0-9]*\)\.h5$/\1/p' | sort -n | tail -1; }
+first_line() { local text; text=$("$@") || return $?; echo "${text%%$'\n'*}"; }  # no pipe: no SIGPIPE
+
+# The runs' binary: the one in runs/, else the carried one, else built here for $arch.
+binary() {
+  local bin=$work/bin/dustdem
+  if [ ! -x "$bin" ]; then
     mkdir -p "$work/bin"
-    cp "$root/build/dustdem" "$work/bin/dustdem"
-    echo "dustdem $("$work/bin/dustdem" --version) from commit $(git rev-parse --short HEAD), copied $(date -u +%FT%TZ)" >> "$work/bin/COMMIT"
+    if [ -x "$carry/bin/dustdem" ]; then
+      cp -p "$carry/bin/dustdem" "$bin.tmp" && cp -p "$carry/bin/COMMIT" "$work/bin/COMMIT"
+    elif [ -n "${PAPER_RUNS_TEST_BINARY:-}" ]; then
+      cp "$PAPER_RUNS_TEST_BINARY" "$bin.tmp" && echo "test binary $PAPER_RUNS_TEST_BINARY" > "$work/bin/COMMIT"
+    else
+      cmake -S "$root" -B "$root/build-paper" -DCMAKE_BUILD_TYPE=Release -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch > /dev/null
+      cmake --build "$root/build-paper" -j"$(nproc)" --target dustdem > /dev/null
+      cp "$root/build-paper/dustdem" "$bin.tmp"
+      echo "dustdem $("$bin.tmp" --version), commit $(git -C "$root" describe --always --dirty), built $(date -u +%FT%TZ) with $(g++ --version | head -1): -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch" > "$work/bin/COMMIT"
+    fi
+    mv "$bin.tmp" "$bin"
   fi
-  echo "$work/bin/dustdem"
+  "$bin" --version > /dev/null || die "$bin does not run on this machine (it needs $arch: AVX-512); see docs/reproduction/REPRODUCTION.md"
+  echo "$bin"
+}
+
+save() {  # save RUN: the run's state, and the binary if the carried one differs
+  bash "$root/tools/carry_run.sh" save "$work/$1" "$carry/$1"
+  mkdir -p "$carry/bin"
+  if ! cmp -s "$work/bin/dustdem" "$carry/bin/dustdem"; then
+    cp -p "$work/bin/dustdem" "$carry/bin/dustdem.tmp" && mv "$carry/bin/dustdem.tmp" "$carry/bin/dustdem"
+  fi
+  cp -p "$work/bin/COMMIT" "$carry/bin/COMMIT"
 }
 
 [ $# -ge 1 ] || usage
 cmd=$1; shift
 case $cmd in
   list)
+    [ $# -eq 0 ] || usage
+    status_bin=$work/bin/dustdem
+    [ -x "$status_bin" ] || status_bin=$root/build/dustdem
     echo "$runs_table" | while read -r name material cv kn; do
       [ -n "$name" ] || continue
-      where="not started"
-      [ -f "$carry/$name/config.json" ] && where="carried: $(ls "$carry/$name/checkpoints")"
-      [ -f "$work/$name/config.json" ] && where=$("$(binary)" status "$work/$name" | head -2 | tr -s ' ' | paste -sd';')
+      where=""
+      [ -f "$work/$name/config.json" ] && where="$(first_line "$status_bin" status "$work/$name" || true)"
+      [ -f "$carry/$name/config.json" ] && where="${where:+$where; }carried: checkpoint step $(newest_step "$carry/$name")"
+      [ -n "$where" ] || where="not started"
       printf '%-13s %-5s C_v %-5s k_n %-5s %s\n' "$name" "$material" "$cv" "$kn" "$where"
     done ;;
   save)
     [ $# -eq 1 ] || usage
-    settings "$1" > /dev/null
-    bash "$root/tools/carry_run.sh" save "$work/$1" "$carry/$1" ;;
+    [ -n "$(settings "$1")" ] || { echo "$0: unknown run '$1'" >&2; usage; }
+    [ -x "$work/bin/dustdem" ] || die "$work/bin/dustdem: missing: nothing to carry"
+    save "$1" ;;
   run)
     [ $# -ge 1 ] || usage
     name=$1; shift
-    threads=1
+    threads=$(nproc)
     while [ $# -gt 0 ]; do
-      case $1 in --threads) threads=$2; shift 2 ;; *) usage ;; esac
+      case $1 in --threads) [ $# -ge 2 ] || usage; threads=$2; shift 2 ;; *) usage ;; esac
     done
-    read -r material cv kn < <(settings "$name")
+    row=$(settings "$name")
+    [ -n "$row" ] || { echo "$0: unknown run '$name'" >&2; usage; }
+    read -r material cv kn <<< "$row"
     dustdem=$(binary)
     mkdir -p "$work" && cd "$work"
-    if [ ! -f "$name/config.json" ] && [ -f "$carry/$name/config.json" ]; then
-      bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
+    if [ -f "$carry/$name/config.json" ]; then
+      if [ ! -e "$name" ]; then
+        bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
+      elif [ "$(newest_step "$carry/$name")" -gt "$(newest_step "$name" || echo 0)" ] 2>/dev/null; then
+        die "the carried $name (step $(newest_step "$carry/$name")) is later than $work/$name (step $(newest_step "$name")): move $work/$name away and run again"
+      fi
+    fi
+    if [ -e "$name" ] && [ ! -f "$name/config.json" ]; then
+      die "$work/$name exists but holds no run (no config.json): move it away"
     fi
     if [ -f "$name/config.json" ]; then
-      nice -n 10 "$dustdem" resume "$name" --threads "$threads"
+      state=$(first_line "$dustdem" status "$name")
+      [[ $state == *": finished"* ]] || nice -n 10 "$dustdem" resume "$name" --threads "$threads"
     else
-      agg=agg_${material}_16384_seed1.h5
-      [ -f "$agg" ] || "$dustdem" aggregate --n 16384 --seed 1 --material "$material" -o "$agg"
-      nice -n 10 "$dustdem" compress "$agg" -o "$name" --material "$material" --cv "$cv" --kn "$kn" --phi-stop 0.3 \
+      agg=agg_${material}_${n}_seed1.h5
+      [ -f "$agg" ] || "$dustdem" aggregate --n "$n" --seed 1 --material "$material" -o "$agg"
+      nice -n 10 "$dustdem" compress "$agg" -o "$name" --material "$material" --cv "$cv" --kn "$kn" --phi-stop "$phi_stop" \
         --checkpoint-minutes 10 --threads "$threads"
     fi
-    if "$dustdem" status "$name" | head -1 | grep -q ": finished"; then
+    state=$(first_line "$dustdem" status "$name")
+    if [[ $state == *": finished"* ]]; then
+      save "$name"
       "$dustdem" analyze "$name"
       /usr/bin/python3 "$root/tools/figures.py" "$name" -o "$name/figures"
-      mkdir -p "$docs/$name"
-      cp "$name"/figures/* "$name"/timeseries.csv "$name"/kinetic_pressure.csv "$docs/$name/"
-      cp "$name"/analysis/*.csv "$docs/$name/"
-      bash "$root/tools/carry_run.sh" save "$name" "$carry/$name"
-      echo "$0: $name finished: figures and CSVs in $docs/$name; commit them"
+      mkdir -p "$docs/$name/analysis"
+      cp "$name"/figures/* "$name"/timeseries.csv "$name"/kinetic_pressure.csv "$name"/config.json "$docs/$name/"
+      cp "$name"/analysis/*.csv "$docs/$name/analysis/"
+      echo "$0: $name finished: figures and CSVs in $docs/$name; commit them with $carry/$name"
     fi ;;
   *) usage ;;
 esac

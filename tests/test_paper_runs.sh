@@ -1,0 +1,54 @@
+#!/usr/bin/env bash
+# tools/paper_runs.sh end to end on a tiny stand-in (N = 64 to phi = 0.03, in a scratch folder):
+#   1. run: starts, finishes, carries the state and the binary, analyses, draws, copies the figures
+#      and CSVs (pressure.csv among them) into the docs folder;
+#   2. on a "fresh machine" (the runs folder deleted): run restores the carried run and binary, sees
+#      it finished and does not resume it again (no new stint in run.log);
+#   3. a local run older than the carried one is refused, not resumed; list shows every run;
+#      an unknown run or option is exit 2.
+#   bash tests/test_paper_runs.sh DUSTDEM_BINARY PAPER_RUNS_SH SCRATCH_DIR
+set -euo pipefail
+dustdem=$(realpath "$1") tool=$(realpath "$2") scratch=$3
+rm -rf "$scratch" && mkdir -p "$scratch"
+export PAPER_RUNS_TEST_DIR PAPER_RUNS_TEST_BINARY=$dustdem
+PAPER_RUNS_TEST_DIR=$(realpath "$scratch")
+failures=0
+fail() { echo "test_paper_runs: FAIL: $*" >&2; failures=$((failures + 1)); }
+cd "$scratch"
+
+# 1. The whole run.
+bash "$tool" run glass --threads 1 > run1.out 2>&1 || fail "run 1 exited $?: $(tail -3 run1.out)"
+grep -q "glass finished" run1.out || fail "run 1 did not finish: $(tail -3 run1.out)"
+for f in docs/glass/pressure.csv docs/glass/pressure.png docs/glass/fig4_g.png docs/glass/analysis/series.csv docs/glass/timeseries.csv \
+         docs/carry/glass/.carried docs/carry/glass/config.json docs/carry/bin/dustdem docs/carry/bin/COMMIT; do
+  [ -s "$f" ] || fail "run 1: $f missing"
+done
+grep -q '"cv": 2.9999999999999999e-07' runs/glass/config.json || fail "run 1: glass is not at C_v = 3e-7: $(grep cv runs/glass/config.json)"
+stints=$(grep -c "machine:" runs/glass/run.log)
+
+# 2. A fresh machine: only docs/ is left.
+rm -rf runs
+bash "$tool" run glass --threads 1 > run2.out 2>&1 || fail "run 2 exited $?: $(tail -3 run2.out)"
+grep -q "carry_run.sh: .* -> glass" run2.out || fail "run 2 did not restore: $(head -3 run2.out)"
+cmp -s docs/carry/bin/dustdem runs/bin/dustdem || fail "run 2 did not take the carried binary"
+[ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "run 2 resumed a finished run again"
+
+# 3. A stale local copy; list; bad use.
+rm -rf runs/glass && cp -r docs/carry/glass runs/glass && rm runs/glass/.carried
+older=$(ls runs/glass/checkpoints)
+"$dustdem" aggregate --n 64 --seed 1 --material glass -o agg.h5 > /dev/null 2>&1
+"$dustdem" compress agg.h5 -o stale --material glass --cv 3e-7 --kn 0.1 --phi-stop 0.03 --max-steps 100 --threads 1 > /dev/null 2>&1
+rm -rf runs/glass && mv stale runs/glass
+rc=0; bash "$tool" run glass --threads 1 > run3.out 2>&1 || rc=$?
+[ "$rc" -eq 1 ] && grep -q "later than" run3.out || fail "a stale local run: exit $rc: $(tail -2 run3.out)"
+[ "$(ls runs/glass/checkpoints)" = "ckpt_100.h5" ] || fail "the stale local run was changed: $(ls runs/glass/checkpoints) (carried: $older)"
+bash "$tool" list > list.out 2>&1 || fail "list exited $?: $(cat list.out)"
+[ "$(grep -c "C_v" list.out)" -eq 4 ] || fail "list: $(cat list.out)"
+grep -q "^ice-fiducial .*not started" list.out || fail "list, ice-fiducial: $(cat list.out)"
+for bad in "run nope" "run glass --threads" "run glass --bad" "save nope" "frobnicate"; do
+  rc=0; bash "$tool" $bad > bad.out 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] || fail "'$bad': exit $rc, not 2: $(cat bad.out)"
+done
+
+[ "$failures" -eq 0 ] && echo "test_paper_runs: all checks passed"
+exit $((failures > 0))
