@@ -33,14 +33,19 @@ dustdem_test(test_fabric test_fabric.cpp)
 dustdem_test(test_xdmf test_xdmf.cpp)
 add_dependencies(test_xdmf dustdem)
 
+# A shell test of a tool on real tiny runs: bash tests/NAME.sh DUSTDEM TOOL SCRATCH, the scratch
+# folder test_scratch/<NAME without test_>.
+function(dustdem_tool_test name tool)
+  string(REGEX REPLACE "^test_" "" scratch ${name})
+  add_test(NAME ${name}
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/${tool}
+                   ${CMAKE_BINARY_DIR}/test_scratch/${scratch})
+endfunction()
+
 # tools/figures.py on a tiny run (needs /usr/bin/python3 with matplotlib and h5py: tools/setup.sh).
-add_test(NAME test_figures
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
-                 ${CMAKE_BINARY_DIR}/test_scratch/figures)
+dustdem_tool_test(test_figures tools/figures.py)
 # tools/figures.py on damaged copies of a tiny run: one line and exit 1 each, no traceback.
-add_test(NAME test_figures_bad_input
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_figures_bad_input.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/figures.py
-                 ${CMAKE_BINARY_DIR}/test_scratch/figures_bad_input)
+dustdem_tool_test(test_figures_bad_input tools/figures.py)
 
 # tools/ensemble_pool.py on synthetic ensembles with known mean and scatter, and on bad input
 # (issue 13, item 4; needs /usr/bin/python3 with numpy and matplotlib).
@@ -52,20 +57,14 @@ add_test(NAME test_ensemble_compare
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble_compare.sh ${PROJECT_SOURCE_DIR}/tools/ensemble_compare.py
                  ${CMAKE_BINARY_DIR}/test_scratch/ensemble_compare)
 # tools/ensemble.sh end to end on 2 seeds of a 2^6 aggregate: step limit, resume, keep, signal.
-add_test(NAME test_ensemble
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_ensemble.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/ensemble.sh
-                 ${CMAKE_BINARY_DIR}/test_scratch/ensemble)
+dustdem_tool_test(test_ensemble tools/ensemble.sh)
 
 # tools/carry_run.sh: a run carried to a fresh folder (as to a fresh machine) resumes bit for bit,
 # also when saved while dustdem writes; bad use refused.
-add_test(NAME test_carry_run
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_carry_run.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/carry_run.sh
-                 ${CMAKE_BINARY_DIR}/test_scratch/carry_run)
+dustdem_tool_test(test_carry_run tools/carry_run.sh)
 
 # tools/paper_runs.sh on a tiny stand-in: run, finish, carry, restore on a "fresh machine", refuse a stale copy.
-add_test(NAME test_paper_runs
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/test_paper_runs.sh $<TARGET_FILE:dustdem> ${PROJECT_SOURCE_DIR}/tools/paper_runs.sh
-                 ${CMAKE_BINARY_DIR}/test_scratch/paper_runs)
+dustdem_tool_test(test_paper_runs tools/paper_runs.sh)
 
 # run.xdmf read by ParaView (pvbatch) on a tiny run; skipped (exit 77) without paraview,
 # python3-paraview and h5py.
