@@ -79,8 +79,9 @@ rc=0
 bash "$ensemble" -o ens --n 64 --seeds "1 2" --setting "base:--cv 2e-4 --kn 0.1" --phi-stop 0.03 > mixed.log 2>&1 || rc=$?
 [ $rc -eq 2 ] && grep -q "ens/base was made with" mixed.log || fail "other options into ens/base: exit $rc: $(cat mixed.log)"
 
-# 4. SIGTERM while running (C_v 1e-5: about 110 000 steps a run, several seconds).
-bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 1e-5 --kn 0.1 --average-window 200" \
+# 4. SIGTERM while running (C_v 3e-6: about 380 000 steps a run, a few seconds even on a fast idle
+#    core; at C_v 1e-5 a run took 1 s on the Intel VM and finished before the signal).
+bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 3e-6 --kn 0.1 --average-window 200" \
   --phi-stop 0.03 --jobs 2 --threads 1 > sig1.log 2>&1 &
 pid=$!
 # Wait until both runs are logging (dustdem has its signal handlers by then).
@@ -88,7 +89,7 @@ for _ in $(seq 100); do
   [ -s sig/slow/seed_1/run.log ] && [ -s sig/slow/seed_2/run.log ] && break
   sleep 0.2
 done
-sleep 1
+sleep 0.2
 kill -TERM $pid
 rc=0; wait $pid || rc=$?
 [ $rc -eq 143 ] || fail "the signalled ensemble exited $rc, not 143: $(cat sig1.log)"
@@ -102,7 +103,7 @@ for s in 1 2; do
   "$dustdem" status sig/slow/seed_$s > status_$s.log 2>&1 || true
   grep -q "^sig/slow/seed_$s: stopped" status_$s.log || fail "signal: seed $s not stopped: $(cat status_$s.log)"
 done
-bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 1e-5 --kn 0.1 --average-window 200" \
+bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 3e-6 --kn 0.1 --average-window 200" \
   --phi-stop 0.03 --jobs 2 --threads 1 > sig2.log 2>&1 || fail "the ensemble after the signal exited $?: $(tail -3 sig2.log)"
 expect sig2.log "2 finished \(0 kept, 2 now\), 2 resumed, 0 stopped before phi_stop, 0 failed" "after the signal"
 
