@@ -77,7 +77,7 @@ case $mode in
       fi
     fi
     mkdir -p -- "$(dirname -- "$to")"
-    tmp=$(mktemp -d "$(dirname -- "$to")/.carry.XXXXXX")
+    tmp=$(mktemp -d "$(dirname -- "$to")/.carry.XXXXXX") && chmod 755 "$tmp"  # mktemp makes it 0700
     step=$(copy_state "$from" "$tmp")
     printf 'carried from %s (host %s) at %s; checkpoint step %s\n' "$src_real" "$(hostname)" "$(date -u +%FT%TZ)" "$step" > "$tmp/.carried"
     # Swap in whole: an interruption leaves either the old carry or the new one, never half of one.
@@ -93,7 +93,7 @@ case $mode in
     is_run "$from"
     [ ! -e "$to" ] || die "$to exists (newest checkpoint $(newest_step "$to" || true)): move it away first; nothing written"
     mkdir -p -- "$(dirname -- "$to")"
-    tmp=$(mktemp -d "$(dirname -- "$to")/.restore.XXXXXX")
+    tmp=$(mktemp -d "$(dirname -- "$to")/.restore.XXXXXX") && chmod 755 "$tmp"
     step=$(copy_state "$from" "$tmp")
     # mv -T onto a folder that appeared meanwhile fails unless it is empty: nothing is replaced.
     mv -T -- "$tmp" "$to" || die "$to appeared while restoring: left as it is"
