@@ -6,8 +6,11 @@
 // quantity in the set (a component that cancels to ~0 cannot be compared relatively).
 #include <doctest/doctest.h>
 
+#include <omp.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <string_view>
 #include <tuple>
@@ -258,4 +261,39 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
   CHECK(ref.slide > 0);
   CHECK(ref.roll > 1e-20);
   CHECK(ref.twist > 0);
+}
+
+TEST_CASE("record pack: every field of every record is the particle's, bit for bit, and the padding is zero") {
+  // The AVX-512 pack transposes 8 particles at a time and copies a tail of n mod 8 one by one:
+  // sizes with every tail, on 1 and on 2 threads, against the field-by-field definition.
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const Domain dom(PeriodicBox{1.0, 1e-5, 1.0}, 1.0, 16);  // parallel from 16 particles
+  const int threads_before = omp_get_max_threads();
+  for (std::size_t n : {1, 7, 8, 9, 15, 16, 17, 63, 1001}) {
+    Particles p;
+    p.resize(n);
+    for (auto* f : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz})
+      for (auto& v : *f) v = u(rng);
+    const std::vector<const DoubleArray*> fields{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx,
+                                                 &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz};
+    REQUIRE(fields.size() == static_cast<std::size_t>(lanes::kPackedFields));
+    for (int threads : {1, 2}) {
+      omp_set_num_threads(threads);
+      PackedParticles packed;
+      packed.pack(p, dom);
+      REQUIRE(packed.size() == n);
+      std::size_t wrong = 0;
+      for (std::size_t k = 0; k < n; ++k) {
+        const double* r = packed.data() + k * lanes::kPackedStride;
+        for (int f = 0; f < lanes::kPackedStride; ++f) {
+          const double want = f < lanes::kPackedFields ? (*fields[static_cast<std::size_t>(f)])[k] : 0.0;
+          if (std::memcmp(&r[f], &want, sizeof want) != 0) ++wrong;
+        }
+      }
+      INFO("n = " << n << ", threads = " << threads);
+      CHECK(wrong == 0);
+    }
+  }
+  omp_set_num_threads(threads_before);
 }

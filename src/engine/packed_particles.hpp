@@ -44,10 +44,33 @@ class PackedParticles {
     const double* __restrict qx = p.qx.data();
     const double* __restrict qy = p.qy.data();
     const double* __restrict qz = p.qz.data();
-    // A stream over 13 arrays into 2 MB of records at 2^14: bound by memory traffic, about
-    // 2.7 ns per particle-step here, paid back by the vector pass's contiguous loads.
+    // A stream over 13 arrays into 2 MB of records at 2^14, paid back by the vector pass's
+    // contiguous loads. With AVX-512, 8 particles at a time: 13 vector loads, two 8×8
+    // transposes and 16 stores of whole 64-byte lines, instead of 104 single-double stores
+    // (what bounds the scalar loop where the state fits in L2). A copy either way: the
+    // records are the same bit for bit.
+    std::int64_t scalar_from = 0;
+#if defined(__AVX512F__)
+    static_assert(lanes::kPx == 0 && lanes::kWy == 7 && lanes::kWz == 8 && lanes::kQz == 12 && lanes::kPackedStride == 16,
+                  "the transposed pack assumes this record layout");
+    scalar_from = n - n % 8;
 #pragma omp parallel for schedule(static) if (dom.parallel(n))
-    for (std::int64_t k = 0; k < n; ++k) {
+    for (std::int64_t k = 0; k < scalar_from; k += 8) {
+      const __m512d zero = _mm512_setzero_pd();
+      __m512d lo[8] = {_mm512_loadu_pd(x + k),  _mm512_loadu_pd(y + k),  _mm512_loadu_pd(z + k),  _mm512_loadu_pd(vx + k),
+                       _mm512_loadu_pd(vy + k), _mm512_loadu_pd(vz + k), _mm512_loadu_pd(wx + k), _mm512_loadu_pd(wy + k)};
+      __m512d hi[8] = {_mm512_loadu_pd(wz + k), _mm512_loadu_pd(qw + k), _mm512_loadu_pd(qx + k), _mm512_loadu_pd(qy + k),
+                       _mm512_loadu_pd(qz + k), zero, zero, zero};
+      lanes::transpose8(lo);
+      lanes::transpose8(hi);
+      for (int i = 0; i < 8; ++i) {
+        double* r = out + (k + i) * lanes::kPackedStride;
+        _mm512_store_pd(r, lo[i]);
+        _mm512_store_pd(r + 8, hi[i]);
+      }
+    }
+#endif
+    for (std::int64_t k = scalar_from; k < n; ++k) {
       double* __restrict r = out + k * lanes::kPackedStride;
       r[lanes::kPx] = x[k]; r[lanes::kPy] = y[k]; r[lanes::kPz] = z[k];
       r[lanes::kVx] = vx[k]; r[lanes::kVy] = vy[k]; r[lanes::kVz] = vz[k];
