@@ -83,9 +83,12 @@ case $mode in
     # Swap in whole: an interruption leaves either the old carry or the new one, never half of one.
     if [ -e "$to" ]; then
       old=$(mktemp -d "$(dirname -- "$to")/.carry-old.XXXXXX")
-      mv -T -- "$to" "$old/previous" && mv -T -- "$tmp" "$to" && tmp="$old"
+      mv -T -- "$to" "$old/previous" || { rmdir -- "$old"; die "$to: cannot be moved aside: nothing changed"; }
+      mv -T -- "$tmp" "$to" || { mv -T -- "$old/previous" "$to"; die "$to: the new copy could not be moved in: the old one is back"; }
+      tmp="$old"  # the old carry, removed on exit
     else
-      mv -T -- "$tmp" "$to" && tmp=""
+      mv -T -- "$tmp" "$to" || die "$to: the copy could not be moved in"
+      tmp=""
     fi
     echo "$0: $from -> $to (checkpoint at step $step, $(find "$to/snapshots" -name 'phi_*.h5' | wc -l) snapshot(s), $(du -sh -- "$to" | cut -f1))" ;;
   restore)
