@@ -9,7 +9,8 @@
 #   4. bad use, each one line and exit 1 with nothing changed: restore over an existing folder, save
 #      of a folder that is not a run or has no checkpoint, save with the arguments swapped, over a
 #      folder that is not a carry, into the run itself or around it, and over a carry of a later step
-#      (unless --force).
+#      (unless --force);
+#   5. step: the newest checkpoint's step in numeric order (ckpt_9 before ckpt_10), empty for none.
 #   bash tests/test_carry_run.sh DUSTDEM_BINARY CARRY_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$(realpath "$1") carry=$(realpath "$2") scratch=$3
@@ -113,6 +114,12 @@ refused "save of an older state over a later carry" "later checkpoint" bash "$ca
 bash "$carry" save --force old carried/a > /dev/null 2>&1 || fail "save --force of an older state exited $?"
 rc=0; bash "$carry" copy a x > usage.out 2>&1 || rc=$?
 [ "$rc" -eq 2 ] && grep -q usage usage.out || fail "an unknown mode: exit $rc: $(cat usage.out)"
+
+# 5. step
+mkdir -p steps/checkpoints && touch steps/checkpoints/ckpt_9.h5 steps/checkpoints/ckpt_10.h5 steps/checkpoints/ckpt_x.h5
+[ "$(bash "$carry" step steps/)" = 10 ] || fail "step: $(bash "$carry" step steps) for ckpt_9 and ckpt_10"
+[ "$(bash "$carry" step a)" = "$final" ] || fail "step of a: $(bash "$carry" step a), not $final"
+[ -z "$(bash "$carry" step notarun)" ] && [ -z "$(bash "$carry" step nowhere)" ] || fail "step of a folder without checkpoints is not empty"
 
 [ "$failures" -eq 0 ] && echo "test_carry_run: all checks passed"
 exit $((failures > 0))

@@ -3,6 +3,7 @@
 #
 #   tools/carry_run.sh save [--force] RUN_DIR CARRY_DIR   # RUN_DIR's resumable state -> CARRY_DIR
 #   tools/carry_run.sh restore CARRY_DIR RUN_DIR          # CARRY_DIR -> a new RUN_DIR, for dustdem resume
+#   tools/carry_run.sh step DIR                           # the step of DIR's newest checkpoint (empty: none)
 #
 # Why: a working period may end on one machine and the next begin on a fresh one, where only what
 # was committed exists (runs/ is ignored by git). A run directory needs, to be resumed bit for bit
@@ -23,22 +24,26 @@
 # folder beside the destination and moved into place whole; restore never replaces a folder.
 set -euo pipefail
 
-usage() { echo "usage: $0 save [--force] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR" >&2; exit 2; }
+usage() { echo "usage: $0 save [--force] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR | step DIR" >&2; exit 2; }
 die() { echo "$0: $*" >&2; exit 1; }
 [ $# -ge 1 ] || usage
 mode=$1; shift
-force=0
-[ "$mode" = save ] && [ "${1:-}" = --force ] && { force=1; shift; }
-[ $# -eq 2 ] || usage
-from=${1%/} to=${2%/}
-[ -n "$from" ] && [ -n "$to" ] || usage
-
 # The step of the newest checkpoint (names are checkpoints/ckpt_<step>.h5); empty when there is none.
 newest_step() {
   [ -d "$1/checkpoints" ] || return 0
   find "$1/checkpoints" -maxdepth 1 -name 'ckpt_*.h5' -printf '%f\n' |
     sed -n 's/^ckpt_\([0-9][0-9]*\)\.h5$/\1/p' | sort -n | tail -1
 }
+if [ "$mode" = step ]; then
+  [ $# -eq 1 ] || usage
+  newest_step "${1%/}"
+  exit 0
+fi
+force=0
+[ "$mode" = save ] && [ "${1:-}" = --force ] && { force=1; shift; }
+[ $# -eq 2 ] || usage
+from=${1%/} to=${2%/}
+[ -n "$from" ] && [ -n "$to" ] || usage
 
 src_real=$(realpath -m -- "$from") dst_real=$(realpath -m -- "$to")
 case "$dst_real/" in "$src_real/"*) die "$to lies inside $from (or is it): refused" ;; esac

@@ -38,7 +38,7 @@ die() { echo "$0: $*" >&2; exit 1; }
 settings() {  # settings RUN: "material cv kn"; empty for an unknown run
   echo "$runs_table" | awk -v r="$1" '$1 == r {print $2, $3, $4}'
 }
-newest_step() { find "$1/checkpoints" -maxdepth 1 -name 'ckpt_*.h5' -printf '%f\n' 2>/dev/null | sed -n 's/^ckpt_\([0-9]*\)\.h5$/\1/p' | sort -n | tail -1; }
+newest_step() { bash "$root/tools/carry_run.sh" step "$1"; }  # one definition, in carry_run.sh
 first_line() { local text; text=$("$@") || return $?; echo "${text%%$'\n'*}"; }  # no pipe: no SIGPIPE
 
 # The runs' binary: the one in runs/, else the carried one, else built here for $arch.
