@@ -152,7 +152,7 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     // Local restrict pointers and a local copy of the law: the compiler then knows no store of
     // the loop aliases another array or the law (a capture or a reference would hide that).
     const ContactLaw settled = laws.settled;
-    const std::int64_t split = laws.split, n_live = live;
+    const std::int64_t split = laws.split, n_live = live, n_slots = static_cast<std::int64_t>(nc);
     const std::int32_t own = owned;
     const bool all_own = static_cast<std::size_t>(owned) >= p.size();
     const Domain::ImageRule image = dom.image_rule();
@@ -187,17 +187,23 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     std::int64_t done = begin;
     for (std::int64_t g = begin; g < end;) {
       const bool partial = g < done || g + kLanes > n_live;
-      // Two groups ahead: end b's record (end b of a slot is the particle's neighbour in space,
-      // not in memory; in a compressed state most of them miss the L2 cache), and the lines of
-      // the 23 slot streams read and written here, which the hardware prefetcher does not keep
-      // up with (measured: 1.11x at phi = 0.3 on 1 thread; the start and phi = 0.1 unchanged
-      // within the noise; 4 groups ahead or the state streams alone gained nothing).
-      if (g + 3 * kLanes <= end) {
-        for (std::int64_t i = 2 * kLanes; i < 3 * kLanes; ++i) {
+      // Prefetches. Six groups ahead: end b's record (end b of a slot is the particle's neighbour
+      // in space, not in memory; in a compressed state most of them miss the L2 cache). Two
+      // groups ahead: the lines of the 23 slot streams read and written here, which the
+      // hardware prefetcher does not keep up with (measured: 1.11x at phi = 0.3 on 1 thread).
+      // Both run on past the block's end into the next block's slots, which this thread
+      // usually takes next: stopped at the block's end, the first groups of every block went
+      // without (the records six groups ahead and bounded by the slot count: 1.011 at the 2^14
+      // start and 1.013 at phi = 0.3 on 1 thread, 5 pairs each on the Intel VM; 4 or 10 groups
+      // ahead no better).
+      if (g + 7 * kLanes <= n_slots) {
+        for (std::int64_t i = 6 * kLanes; i < 7 * kLanes; ++i) {
           const double* r = rec + static_cast<std::ptrdiff_t>(cb[g + i]) * lanes::kPackedStride;
           __builtin_prefetch(r);
           __builtin_prefetch(r + 8);
         }
+      }
+      if (g + 3 * kLanes <= n_slots) {
         prefetch_for_write(g + 2 * kLanes, bax, bay, baz, bbx, bby, bbz, phi, npx, npy, npz, ofx, ofy, ofz, otax, otay, otaz, otbx, otby,
                            otbz, od, ox, ofn, ofd);
       }
