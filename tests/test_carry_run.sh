@@ -120,6 +120,10 @@ mkdir -p steps/checkpoints && touch steps/checkpoints/ckpt_9.h5 steps/checkpoint
 [ "$(bash "$carry" step steps/)" = 10 ] || fail "step: $(bash "$carry" step steps) for ckpt_9 and ckpt_10"
 [ "$(bash "$carry" step a)" = "$final" ] || fail "step of a: $(bash "$carry" step a), not $final"
 [ -z "$(bash "$carry" step notarun)" ] && [ -z "$(bash "$carry" step nowhere)" ] || fail "step of a folder without checkpoints is not empty"
+for bad in "step" "step a b" "step ''"; do
+  rc=0; eval bash '"$carry"' $bad > usage.out 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] || fail "'$bad': exit $rc, not 2"
+done
 
 [ "$failures" -eq 0 ] && echo "test_carry_run: all checks passed"
 exit $((failures > 0))

@@ -33,7 +33,7 @@ grep -q "carry_run.sh: .* -> glass" run2.out || fail "run 2 did not restore: $(h
 cmp -s docs/carry/bin/dustdem runs/bin/dustdem || fail "run 2 did not take the carried binary"
 [ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "run 2 resumed a finished run again"
 
-# 3. A stale local copy; list; bad use.
+# 3. A stale local copy (an older checkpoint, or none); list; bad use.
 rm -rf runs/glass && cp -r docs/carry/glass runs/glass && rm runs/glass/.carried
 older=$(ls runs/glass/checkpoints)
 "$dustdem" aggregate --n 64 --seed 1 --material glass -o agg.h5 > /dev/null 2>&1
@@ -42,6 +42,14 @@ rm -rf runs/glass && mv stale runs/glass
 rc=0; bash "$tool" run glass --threads 1 > run3.out 2>&1 || rc=$?
 [ "$rc" -eq 1 ] && grep -q "later than" run3.out || fail "a stale local run: exit $rc: $(tail -2 run3.out)"
 [ "$(ls runs/glass/checkpoints)" = "ckpt_100.h5" ] || fail "the stale local run was changed: $(ls runs/glass/checkpoints) (carried: $older)"
+# ... also one with no checkpoint at all (an empty checkpoints/, or none)
+mv runs/glass/checkpoints/ckpt_100.h5 .
+for shape in empty none; do
+  [ $shape = none ] && rmdir runs/glass/checkpoints
+  rc=0; bash "$tool" run glass --threads 1 > run4.out 2>&1 || rc=$?
+  [ "$rc" -eq 1 ] && grep -q "later than .*step none" run4.out || fail "a local run with $shape checkpoints/: exit $rc: $(tail -2 run4.out)"
+done
+mkdir -p runs/glass/checkpoints && mv ckpt_100.h5 runs/glass/checkpoints/
 bash "$tool" list > list.out 2>&1 || fail "list exited $?: $(cat list.out)"
 [ "$(grep -c "C_v" list.out)" -eq 4 ] || fail "list: $(cat list.out)"
 grep -q "^ice-fiducial .*not started" list.out || fail "list, ice-fiducial: $(cat list.out)"

@@ -35,7 +35,7 @@ newest_step() {
     sed -n 's/^ckpt_\([0-9][0-9]*\)\.h5$/\1/p' | sort -n | tail -1
 }
 if [ "$mode" = step ]; then
-  [ $# -eq 1 ] || usage
+  [ $# -eq 1 ] && [ -n "$1" ] || usage
   newest_step "${1%/}"
   exit 0
 fi

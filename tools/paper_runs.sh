@@ -106,8 +106,11 @@ case $cmd in
     if [ -f "$carry/$name/config.json" ]; then
       if [ ! -e "$name" ]; then
         bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
-      elif [ "$(newest_step "$carry/$name")" -gt "$(newest_step "$name" || echo 0)" ] 2>/dev/null; then
-        die "the carried $name (step $(newest_step "$carry/$name")) is later than $work/$name (step $(newest_step "$name")): move $work/$name away and run again"
+      else  # a local copy older than the carry (a stale machine, or a run with no checkpoint yet) is not resumed
+        carried_step=$(newest_step "$carry/$name") local_step=$(newest_step "$name")
+        if [ "${carried_step:-0}" -gt "${local_step:-0}" ]; then
+          die "the carried $name (step $carried_step) is later than $work/$name (step ${local_step:-none}): move $work/$name away and run again"
+        fi
       fi
     fi
     if [ -e "$name" ] && [ ! -f "$name/config.json" ]; then
