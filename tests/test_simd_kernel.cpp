@@ -273,11 +273,11 @@ TEST_CASE("record pack: every field of every record is the particle's, bit for b
   for (std::size_t n : {1, 7, 8, 9, 15, 16, 17, 63, 1001}) {
     Particles p;
     p.resize(n);
-    for (auto* f : {&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz})
-      for (auto& v : *f) v = u(rng);
-    const std::vector<const DoubleArray*> fields{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx,
-                                                 &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz};
+    // The record's fields in the order of kernels/simd_lanes.hpp: filled here, checked below.
+    const std::vector<DoubleArray*> fields{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz};
     REQUIRE(fields.size() == static_cast<std::size_t>(lanes::kPackedFields));
+    for (auto* f : fields)
+      for (auto& v : *f) v = u(rng);
     for (int threads : {1, 2}) {
       omp_set_num_threads(threads);
       PackedParticles packed;
