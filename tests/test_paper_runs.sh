@@ -5,7 +5,9 @@
 #   2. on a "fresh machine" (the runs folder deleted): run restores the carried run and binary, sees
 #      it finished and does not resume it again (no new stint in run.log);
 #   3. a local run older than the carried one is refused, not resumed; list shows every run;
-#      an unknown run or option is exit 2.
+#      an unknown run or option is exit 2;
+#   4. figures: refused (exit 1) while no run has finished; then, on a machine with only the carry,
+#      restores the finished run and draws the paper's figures from it into docs/figures.
 #   bash tests/test_paper_runs.sh DUSTDEM_BINARY PAPER_RUNS_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$(realpath "$1") tool=$(realpath "$2") scratch=$3
@@ -16,6 +18,10 @@ failures=0
 fail() { echo "test_paper_runs: FAIL: $*" >&2; failures=$((failures + 1)); }
 cd "$scratch"
 
+# 4a. No run finished yet: no figures.
+rc=0; bash "$tool" figures > fig0.out 2>&1 || rc=$?
+[ "$rc" -eq 1 ] && grep -q "no run has reached phi_stop" fig0.out || fail "figures before any finished run: exit $rc: $(tail -2 fig0.out)"
+
 # 1. The whole run.
 bash "$tool" run glass --threads 1 > run1.out 2>&1 || fail "run 1 exited $?: $(tail -3 run1.out)"
 grep -q "glass finished" run1.out || fail "run 1 did not finish: $(tail -3 run1.out)"
@@ -25,6 +31,13 @@ for f in docs/glass/pressure.csv docs/glass/pressure.png docs/glass/fig4_g.png d
 done
 grep -q '"cv": 2.9999999999999999e-07' runs/glass/config.json || fail "run 1: glass is not at C_v = 3e-7: $(grep cv runs/glass/config.json)"
 stints=$(grep -c "machine:" runs/glass/run.log)
+
+# 4b. The paper's figures from the finished run, on a machine with only the carry.
+rm -rf runs
+bash "$tool" figures > fig1.out 2>&1 || fail "figures exited $?: $(tail -3 fig1.out)"
+[ -s runs/glass/analysis/series.csv ] || fail "figures did not restore and analyse the carried glass"
+for f in docs/figures/fig4_g.png docs/figures/fig4_g.csv docs/figures/pressure.csv; do [ -s "$f" ] || fail "figures: $f missing"; done
+head -1 docs/figures/fig4_g.csv | grep -q glass || fail "figures: fig4_g.csv is not of glass: $(head -1 docs/figures/fig4_g.csv)"
 
 # 2. A fresh machine: only docs/ is left.
 rm -rf runs
@@ -53,7 +66,7 @@ mkdir -p runs/glass/checkpoints && mv ckpt_100.h5 runs/glass/checkpoints/
 bash "$tool" list > list.out 2>&1 || fail "list exited $?: $(cat list.out)"
 [ "$(grep -c "C_v" list.out)" -eq 4 ] || fail "list: $(cat list.out)"
 grep -q "^ice-fiducial .*not started" list.out || fail "list, ice-fiducial: $(cat list.out)"
-for bad in "run nope" "run glass --threads" "run glass --bad" "save nope" "frobnicate"; do
+for bad in "run nope" "run glass --threads" "run glass --bad" "save nope" "figures glass" "frobnicate"; do
   rc=0; bash "$tool" $bad > bad.out 2>&1 || rc=$?
   [ "$rc" -eq 2 ] || fail "'$bad': exit $rc, not 2: $(cat bad.out)"
 done

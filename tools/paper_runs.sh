@@ -7,6 +7,8 @@
 #                                                     # at the end carry it, analyse, draw, copy into docs/
 #   bash tools/paper_runs.sh save RUN                 # carry RUN's state (and the binary) into the tracked folder
 #   bash tools/paper_runs.sh list                     # the runs, their settings and where each stands
+#   bash tools/paper_runs.sh figures                  # the paper's figures from every finished run together
+#                                                     # (the fiducial run first), into docs/.../paper-2p14/figures
 #
 # Runs live in runs/paper-2p14/RUN (ignored by git), their carried state in
 # docs/reproduction/paper-2p14/carry/RUN (tools/carry_run.sh), the finished figures and CSVs in
@@ -33,7 +35,7 @@ if [ -n "${PAPER_RUNS_TEST_DIR:-}" ]; then
   n=${PAPER_RUNS_TEST_N:-64} phi_stop=${PAPER_RUNS_TEST_PHI_STOP:-0.03}
 fi
 
-usage() { echo "usage: $0 run RUN [--threads N] | save RUN | list   (RUN: $(echo "$runs_table" | awk 'NF {printf "%s ", $1}'))" >&2; exit 2; }
+usage() { echo "usage: $0 run RUN [--threads N] | save RUN | list | figures   (RUN: $(echo "$runs_table" | awk 'NF {printf "%s ", $1}'))" >&2; exit 2; }
 die() { echo "$0: $*" >&2; exit 1; }
 settings() {  # settings RUN: "material cv kn"; empty for an unknown run
   echo "$runs_table" | awk -v r="$1" '$1 == r {print $2, $3, $4}'
@@ -135,5 +137,24 @@ case $cmd in
       cp "$name"/analysis/*.csv "$docs/$name/analysis/"
       echo "$0: $name finished: figures and CSVs in $docs/$name; commit them with $carry/$name"
     fi ;;
+  figures)  # the paper's figures from every finished run on one set of plots, the fiducial run first
+    [ $# -eq 0 ] || usage
+    dustdem=$(binary)
+    mkdir -p "$work" && cd "$work"
+    finished=()
+    for name in ice-fiducial glass ice-cv1e-7 ice-cv3e-7; do
+      if [ ! -e "$name" ] && [ -f "$carry/$name/config.json" ]; then  # carried from another machine
+        state=$(first_line "$dustdem" status "$carry/$name")
+        [[ $state == *": finished"* ]] && bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
+      fi
+      [ -f "$name/config.json" ] || continue
+      state=$(first_line "$dustdem" status "$name")
+      [[ $state == *": finished"* ]] || continue
+      [ -f "$name/analysis/series.csv" ] || "$dustdem" analyze "$name"
+      finished+=("$name")
+    done
+    [ ${#finished[@]} -gt 0 ] || die "no run has reached phi_stop yet: no figures to draw"
+    /usr/bin/python3 "$root/tools/figures.py" "${finished[@]}" -o "$docs/figures"
+    echo "$0: the paper's figures from ${finished[*]} in $docs/figures" ;;
   *) usage ;;
 esac
