@@ -6,6 +6,8 @@
 // number is flagged in `LaneOutput::scalar` and its results must be discarded: the caller
 // sends that contact through the scalar kernel from its unchanged state. Same operations in the same order as
 // the scalar kernel, so an unflagged lane agrees with it to round-off (tests/test_simd_kernel.cpp).
+#include <array>
+
 #include "contact_kernel.hpp"
 #include "simd_lanes.hpp"
 
@@ -87,6 +89,30 @@ template <class V>
   out.moved = slide || roll;
 }
 
+// The four Hermite coefficients of each lane's interval k. With AVX-512, one 256-bit load per
+// lane from the interleaved copy of the table and an 8×4 transpose (8 loads, 12 shuffles)
+// instead of four gathers (32 single loads and their inserts): the contact pass −1 to −5 %
+// (bench/RESULTS.md, session 15). The same values either way.
+template <class V>
+[[gnu::always_inline]] inline std::array<V, 4> interval_coefficients(const jkr::YTable::Coefficients& c, const IndicesFor<V>& k) {
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<V, stdx::native_simd<double>> && V::size() == 8) {
+    alignas(32) std::int32_t kk[8];
+    k.copy_to(kk, stdx::vector_aligned);
+    __m512d z[4];  // lanes i and i + 4
+    for (int i = 0; i < 4; ++i)
+      z[i] = _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_load_pd(c.interleaved + 4 * static_cast<std::ptrdiff_t>(kk[i]))),
+                                _mm256_load_pd(c.interleaved + 4 * static_cast<std::ptrdiff_t>(kk[i + 4])), 1);
+    const __m512d t0 = _mm512_unpacklo_pd(z[0], z[1]), t1 = _mm512_unpackhi_pd(z[0], z[1]);
+    const __m512d t2 = _mm512_unpacklo_pd(z[2], z[3]), t3 = _mm512_unpackhi_pd(z[2], z[3]);
+    const __m512i even = _mm512_setr_epi64(0, 1, 8, 9, 4, 5, 12, 13), odd = _mm512_setr_epi64(2, 3, 10, 11, 6, 7, 14, 15);
+    return {V(_mm512_permutex2var_pd(t0, even, t2)), V(_mm512_permutex2var_pd(t1, even, t3)),
+            V(_mm512_permutex2var_pd(t0, odd, t2)), V(_mm512_permutex2var_pd(t1, odd, t3))};
+  }
+#endif
+  return {gather<V>(c.c0, k), gather<V>(c.c1, k), gather<V>(c.c2, k), gather<V>(c.c3, k)};
+}
+
 // MODEL §2: z(x) from the y(x) table of jkr::YTable (the same Hermite cubic as
 // YTable::interpolate); x must lie in [x_break, x_max] (other lanes are flagged and clamped).
 template <class V>
@@ -99,7 +125,8 @@ template <class V>
   I k = stdx::static_simd_cast<I>(s);
   stdx::where(k > last, k) = last;
   const V t = s - stdx::static_simd_cast<V>(k);
-  const V y = gather<V>(c.c0, k) + t * (gather<V>(c.c1, k) + t * (gather<V>(c.c2, k) + t * gather<V>(c.c3, k)));
+  const auto [c0, c1, c2, c3] = interval_coefficients<V>(c, k);
+  const V y = c0 + t * (c1 + t * (c2 + t * c3));
   const V y3 = y * y * y;  // jkr::z_of_y
   return 4.0 * (y3 * y3 - y3);
 }

@@ -4,6 +4,7 @@
 // Geometry x = 3y⁴ − 2y, force z = 4(y⁶ − y³), potential U_N = F_c δ0 (4.8y¹⁰ − 8y⁷ + 2y⁴).
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstddef>
 #include <vector>
 
@@ -77,6 +78,11 @@ class YTable {
       y0 = y1;
       d0 = d1;
     }
+    // The same coefficients interval by interval (c0 c1 c2 c3 of interval k at 4k), 32-byte
+    // aligned: the vector kernel loads one interval per lane with one 256-bit load.
+    interleaved_.resize(n_);
+    for (std::size_t k = 0; k < n_; ++k)
+      for (int j = 0; j < 4; ++j) interleaved_[k].c[j] = coef_[j][k];
   }
 
   double x_max() const { return x_max_; }
@@ -107,8 +113,11 @@ class YTable {
     const double* __restrict c1;
     const double* __restrict c2;
     const double* __restrict c3;
+    const double* __restrict interleaved;  // c0 c1 c2 c3 of interval k at 4k, 32-byte aligned
   };
-  Coefficients coefficients() const { return {coef_[0].data(), coef_[1].data(), coef_[2].data(), coef_[3].data()}; }
+  Coefficients coefficients() const {
+    return {coef_[0].data(), coef_[1].data(), coef_[2].data(), coef_[3].data(), interleaved_.data()->c};
+  }
 
   // Hermite cubic of interval k at s = sqrt(x − x_break) (32-bit index: gathers vectorize).
   static double interpolate(const Coefficients& c, double inv_h, int last, double x) {
@@ -133,6 +142,10 @@ class YTable {
   std::size_t n_ = 0;
   int last_ = 0;
   std::vector<double> coef_[4];  // SoA: c_j[k] (a stride-4 layout defeats GCC's gathers)
+  struct alignas(32) Interval {
+    double c[4];
+  };
+  std::vector<Interval> interleaved_;  // the same, interval by interval (aligned: a copy stays aligned)
 };
 
 }  // namespace dustdem::jkr

@@ -297,3 +297,34 @@ TEST_CASE("record pack: every field of every record is the particle's, bit for b
   }
   omp_set_num_threads(threads_before);
 }
+
+TEST_CASE("the y(x) table in the lanes: the native loads give the generic gathers' values bit for bit, and YTable::z's") {
+  // Every node and three points inside every interval, up to x_max, neighbouring lanes in
+  // neighbouring intervals: each lane's interval, its four coefficients and their order (a
+  // transpose that swapped two lanes or two coefficients would fail here).
+  const jkr::YTable table;
+  const auto c = table.coefficients();
+  const double h = 1.0 / table.inv_h();
+  std::vector<double> xs;
+  for (const double f : {0.0, 0.25, 0.5, 0.999})
+    for (int k = 0; k <= table.last_interval(); ++k) {
+      const double sk = (k + f) * h;
+      xs.push_back(std::min(table.x_max(), sk * sk + jkr::x_break_value));
+    }
+  while (xs.size() % 8 != 0) xs.push_back(table.x_max());
+  using Native = lanes::Doubles;
+  using Generic = lanes::stdx::fixed_size_simd<double, 8>;  // not the native type: the generic gathers
+  std::vector<double> native(xs.size()), generic(xs.size());
+  for (std::size_t i = 0; i < xs.size(); i += Native::size())
+    lanes::jkr_z_lanes<Native>(c, table.inv_h(), table.last_interval(), Native(xs.data() + i, lanes::stdx::element_aligned))
+        .copy_to(native.data() + i, lanes::stdx::element_aligned);
+  for (std::size_t i = 0; i < xs.size(); i += 8)
+    lanes::jkr_z_lanes<Generic>(c, table.inv_h(), table.last_interval(), Generic(xs.data() + i, lanes::stdx::element_aligned))
+        .copy_to(generic.data() + i, lanes::stdx::element_aligned);
+  for (std::size_t i = 0; i < xs.size(); ++i) {
+    INFO("x = " << xs[i]);
+    REQUIRE(std::memcmp(&native[i], &generic[i], sizeof(double)) == 0);
+    const double z = table.z(xs[i]);
+    REQUIRE(std::abs(native[i] - z) <= 1e-13 * std::max(1.0, std::abs(z)));
+  }
+}

@@ -70,6 +70,8 @@ class PackedParticles {
       }
     }
 #endif
+    // The tail of fewer than 8 with AVX-512; every particle in a build without it.
+#pragma omp parallel for schedule(static) if (dom.parallel(n - scalar_from))
     for (std::int64_t k = scalar_from; k < n; ++k) {
       double* __restrict r = out + k * lanes::kPackedStride;
       r[lanes::kPx] = x[k]; r[lanes::kPy] = y[k]; r[lanes::kPz] = z[k];
