@@ -91,7 +91,7 @@ template <class V>
 
 // The four Hermite coefficients of each lane's interval k. With AVX-512, one 256-bit load per
 // lane from the interleaved copy of the table and an 8×4 transpose (8 loads, 12 shuffles)
-// instead of four gathers (32 single loads and their inserts): the contact pass −1 to −5 %
+// instead of four gathers (32 single loads and their inserts): the contact pass −2 to −6 %
 // (bench/RESULTS.md, session 15). The same values either way.
 template <class V>
 [[gnu::always_inline]] inline std::array<V, 4> interval_coefficients(const jkr::YTable::Coefficients& c, const IndicesFor<V>& k) {
