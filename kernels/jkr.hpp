@@ -116,7 +116,7 @@ class YTable {
     const double* __restrict interleaved;  // c0 c1 c2 c3 of interval k at 4k, 32-byte aligned
   };
   Coefficients coefficients() const {
-    return {coef_[0].data(), coef_[1].data(), coef_[2].data(), coef_[3].data(), interleaved_.data()->c};
+    return {coef_[0].data(), coef_[1].data(), coef_[2].data(), coef_[3].data(), reinterpret_cast<const double*>(interleaved_.data())};
   }
 
   // Hermite cubic of interval k at s = sqrt(x − x_break) (32-bit index: gathers vectorize).
@@ -145,6 +145,7 @@ class YTable {
   struct alignas(32) Interval {
     double c[4];
   };
+  static_assert(sizeof(Interval) == 4 * sizeof(double) && alignof(Interval) == 32, "the intervals are read as one flat array");
   std::vector<Interval> interleaved_;  // the same, interval by interval (aligned: a copy stays aligned)
 };
 

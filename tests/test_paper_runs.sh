@@ -6,8 +6,9 @@
 #      it finished and does not resume it again (no new stint in run.log);
 #   3. a local run older than the carried one is refused, not resumed; list shows every run;
 #      an unknown run or option is exit 2;
-#   4. figures: refused (exit 1) while no run has finished; then, on a machine with only the carry,
-#      restores the finished run and draws the paper's figures from it into docs/figures.
+#   4. figures: refused (exit 1) while no run has finished, and for a local run older than its
+#      carry; on a machine with only the carry, restores the finished run, analyses it and draws
+#      the paper's figures from it into docs/figures.
 #   bash tests/test_paper_runs.sh DUSTDEM_BINARY PAPER_RUNS_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$(realpath "$1") tool=$(realpath "$2") scratch=$3
@@ -55,6 +56,8 @@ rm -rf runs/glass && mv stale runs/glass
 rc=0; bash "$tool" run glass --threads 1 > run3.out 2>&1 || rc=$?
 [ "$rc" -eq 1 ] && grep -q "later than" run3.out || fail "a stale local run: exit $rc: $(tail -2 run3.out)"
 [ "$(ls runs/glass/checkpoints)" = "ckpt_100.h5" ] || fail "the stale local run was changed: $(ls runs/glass/checkpoints) (carried: $older)"
+rc=0; bash "$tool" figures > fig2.out 2>&1 || rc=$?
+[ "$rc" -eq 1 ] && grep -q "later than" fig2.out || fail "figures with a stale local run: exit $rc: $(tail -2 fig2.out)"
 # ... also one with no checkpoint at all (an empty checkpoints/, or none)
 mv runs/glass/checkpoints/ckpt_100.h5 .
 for shape in empty none; do

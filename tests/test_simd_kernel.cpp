@@ -298,10 +298,11 @@ TEST_CASE("record pack: every field of every record is the particle's, bit for b
   omp_set_num_threads(threads_before);
 }
 
-TEST_CASE("the y(x) table in the lanes: the native loads give the generic gathers' values bit for bit, and YTable::z's") {
-  // Every node and three points inside every interval, up to x_max, neighbouring lanes in
-  // neighbouring intervals: each lane's interval, its four coefficients and their order (a
-  // transpose that swapped two lanes or two coefficients would fail here).
+TEST_CASE("the y(x) table in the lanes: the native loads give the generic gathers' values bit for bit, and YTable::z's to 1e-13") {
+  // Every node and three points inside every interval (the last one's clamped to x_max),
+  // neighbouring lanes in neighbouring intervals: each lane's interval, its four coefficients
+  // and their order (a transpose that swapped two lanes or two coefficients would fail here).
+  // Only an AVX-512 build has the transposed loads; elsewhere both sides are the gathers.
   const jkr::YTable table;
   const auto c = table.coefficients();
   const double h = 1.0 / table.inv_h();
@@ -314,6 +315,7 @@ TEST_CASE("the y(x) table in the lanes: the native loads give the generic gather
   while (xs.size() % 8 != 0) xs.push_back(table.x_max());
   using Native = lanes::Doubles;
   using Generic = lanes::stdx::fixed_size_simd<double, 8>;  // not the native type: the generic gathers
+  if (Native::size() != 8) MESSAGE("no AVX-512 in this build: the transposed table loads are not tested here");
   std::vector<double> native(xs.size()), generic(xs.size());
   for (std::size_t i = 0; i < xs.size(); i += Native::size())
     lanes::jkr_z_lanes<Native>(c, table.inv_h(), table.last_interval(), Native(xs.data() + i, lanes::stdx::element_aligned))

@@ -42,6 +42,16 @@ settings() {  # settings RUN: "material cv kn"; empty for an unknown run
 }
 newest_step() { bash "$root/tools/carry_run.sh" step "$1"; }  # one definition, in carry_run.sh
 first_line() { local text; text=$("$@") || return $?; echo "${text%%$'\n'*}"; }  # no pipe: no SIGPIPE
+# A local copy of RUN older than its carry (a stale machine, or a run with no checkpoint yet) is
+# neither resumed nor drawn: stop with what to do. Call in $work.
+refuse_stale() {
+  local carried_step local_step
+  [ -f "$carry/$1/config.json" ] && [ -e "$1" ] || return 0
+  carried_step=$(newest_step "$carry/$1") local_step=$(newest_step "$1")
+  if [ "${carried_step:-0}" -gt "${local_step:-0}" ]; then
+    die "the carried $1 (step $carried_step) is later than $work/$1 (step ${local_step:-none}): move $work/$1 away and run again"
+  fi
+}
 
 # The runs' binary: the one in runs/, else the carried one, else built here for $arch.
 binary() {
@@ -105,16 +115,10 @@ case $cmd in
     read -r material cv kn <<< "$row"
     dustdem=$(binary)
     mkdir -p "$work" && cd "$work"
-    if [ -f "$carry/$name/config.json" ]; then
-      if [ ! -e "$name" ]; then
-        bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
-      else  # a local copy older than the carry (a stale machine, or a run with no checkpoint yet) is not resumed
-        carried_step=$(newest_step "$carry/$name") local_step=$(newest_step "$name")
-        if [ "${carried_step:-0}" -gt "${local_step:-0}" ]; then
-          die "the carried $name (step $carried_step) is later than $work/$name (step ${local_step:-none}): move $work/$name away and run again"
-        fi
-      fi
+    if [ -f "$carry/$name/config.json" ] && [ ! -e "$name" ]; then
+      bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
     fi
+    refuse_stale "$name"
     if [ -e "$name" ] && [ ! -f "$name/config.json" ]; then
       die "$work/$name exists but holds no run (no config.json): move it away"
     fi
@@ -147,10 +151,11 @@ case $cmd in
         state=$(first_line "$dustdem" status "$carry/$name")
         [[ $state == *": finished"* ]] && bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
       fi
+      refuse_stale "$name"
       [ -f "$name/config.json" ] || continue
       state=$(first_line "$dustdem" status "$name")
       [[ $state == *": finished"* ]] || continue
-      [ -f "$name/analysis/series.csv" ] || "$dustdem" analyze "$name"
+      "$dustdem" analyze "$name"  # always: an analysis made before the run finished would be stale
       finished+=("$name")
     done
     [ ${#finished[@]} -gt 0 ] || die "no run has reached phi_stop yet: no figures to draw"
