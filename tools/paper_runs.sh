@@ -146,7 +146,7 @@ case $cmd in
     dustdem=$(binary)
     mkdir -p "$work" && cd "$work"
     finished=()
-    for name in ice-fiducial glass ice-cv1e-7 ice-cv3e-7; do
+    for name in ice-fiducial $(echo "$runs_table" | awk 'NF && $1 != "ice-fiducial" {print $1}'); do  # the table's order
       if [ ! -e "$name" ] && [ -f "$carry/$name/config.json" ]; then  # carried from another machine
         state=$(first_line "$dustdem" status "$carry/$name")
         [[ $state == *": finished"* ]] && bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
