@@ -316,13 +316,15 @@ TEST_CASE("the y(x) table in the lanes: the native loads give the generic gather
   using Native = lanes::Doubles;
   using Generic = lanes::stdx::fixed_size_simd<double, 8>;  // not the native type: the generic gathers
   if (Native::size() != 8) MESSAGE("no AVX-512 in this build: the transposed table loads are not tested here");
-  std::vector<double> native(xs.size()), generic(xs.size());
-  for (std::size_t i = 0; i < xs.size(); i += Native::size())
-    lanes::jkr_z_lanes<Native>(c, table.inv_h(), table.last_interval(), Native(xs.data() + i, lanes::stdx::element_aligned))
-        .copy_to(native.data() + i, lanes::stdx::element_aligned);
-  for (std::size_t i = 0; i < xs.size(); i += 8)
-    lanes::jkr_z_lanes<Generic>(c, table.inv_h(), table.last_interval(), Generic(xs.data() + i, lanes::stdx::element_aligned))
-        .copy_to(generic.data() + i, lanes::stdx::element_aligned);
+  const auto z_in_lanes = [&](auto lanes_of_type) {  // z of every x, W lanes at a time
+    using W = decltype(lanes_of_type);
+    std::vector<double> z(xs.size());
+    for (std::size_t i = 0; i < xs.size(); i += W::size())
+      lanes::jkr_z_lanes<W>(c, table.inv_h(), table.last_interval(), W(xs.data() + i, lanes::stdx::element_aligned))
+          .copy_to(z.data() + i, lanes::stdx::element_aligned);
+    return z;
+  };
+  const std::vector<double> native = z_in_lanes(Native{}), generic = z_in_lanes(Generic{});
   for (std::size_t i = 0; i < xs.size(); ++i) {
     INFO("x = " << xs[i]);
     REQUIRE(std::memcmp(&native[i], &generic[i], sizeof(double)) == 0);
