@@ -1,7 +1,9 @@
 // The gather index against a brute-force oracle: after random creations and removals of
 // contacts (followed from the ContactMap's change log, not rebuilt), every particle's force
 // and torque equal, bit for bit, the sum over its contacts taken in the order of the
-// partners' ids; and the index rebuilt from scratch gives the same bits.
+// partners' ids; and the index rebuilt from scratch gives the same bits. Two sizes: 40
+// particles (with AVX-512, all of them through the 8-lane gather) and 43 (the last 3 through
+// the scalar loop after it).
 #include <doctest/doctest.h>
 
 #include <algorithm>
@@ -16,16 +18,15 @@ using namespace dustdem;
 
 namespace {
 
-constexpr std::size_t kN = 40;
-
 struct Network {
+  std::size_t kN;
   Particles p;
   ContactMap c;
   SlotOutputs out;
   std::mt19937_64 rng{17};
   std::uniform_real_distribution<double> u{-1.0, 1.0};
 
-  Network() {
+  explicit Network(std::size_t n) : kN(n) {
     p.resize(kN);
     for (std::size_t k = 0; k < kN; ++k) p.id[k] = static_cast<std::int64_t>((k * 13) % kN);  // ids not in storage order
   }
@@ -47,6 +48,7 @@ struct Network {
 
 // F and T of particle k summed over its contacts in partner-id order, by brute force.
 std::vector<double> oracle(const Network& w) {
+  const std::size_t kN = w.kN;
   std::vector<double> ft(6 * kN, 0.0);
   for (std::size_t k = 0; k < kN; ++k) {
     std::vector<std::pair<std::int64_t, std::size_t>> mine;  // (partner id, 2 slot + side)
@@ -71,9 +73,12 @@ std::vector<double> oracle(const Network& w) {
   return ft;
 }
 
-std::vector<double> gathered(GatherIndex& index, Network& w) {
+// The gathered F and T, and the gather's max |T|² (it picks the small-angle path of the drift).
+std::vector<double> gathered(GatherIndex& index, Network& w, double* t2max = nullptr) {
+  const std::size_t kN = w.kN;
   index.sync(w.c, kN);
-  index.gather(w.p, w.out, Domain());
+  const double t2 = index.gather(w.p, w.out, Domain());
+  if (t2max) *t2max = t2;
   std::vector<double> ft(6 * kN);
   for (std::size_t k = 0; k < kN; ++k) {
     ft[6 * k + 0] = w.p.fx[k]; ft[6 * k + 1] = w.p.fy[k]; ft[6 * k + 2] = w.p.fz[k];
@@ -82,10 +87,11 @@ std::vector<double> gathered(GatherIndex& index, Network& w) {
   return ft;
 }
 
-}  // namespace
-
-TEST_CASE("gather index: followed through 3000 creations and removals, bitwise equal to the oracle and to a rebuild") {
-  Network w;
+// Random creations and removals on n particles, the followed index checked every 10 of them.
+void follow_and_check(std::size_t n) {
+  CAPTURE(n);
+  Network w(n);
+  const std::size_t kN = w.kN;
   GatherIndex followed;
   std::size_t checks = 0, max_row = 0;
   for (int round = 0; round < 300; ++round) {
@@ -98,7 +104,13 @@ TEST_CASE("gather index: followed through 3000 creations and removals, bitwise e
     }
     w.fill_outputs();
     const auto expect = oracle(w);
-    CHECK(gathered(followed, w) == expect);
+    double t2max = -1;
+    CHECK(gathered(followed, w, &t2max) == expect);
+    double t2_expect = 0;
+    for (std::size_t k = 0; k < kN; ++k)
+      t2_expect = std::max(t2_expect, expect[6 * k + 3] * expect[6 * k + 3] + expect[6 * k + 4] * expect[6 * k + 4] +
+                                          expect[6 * k + 5] * expect[6 * k + 5]);
+    CHECK(t2max == doctest::Approx(t2_expect).epsilon(1e-15));  // a bound: the rounding of |T|² may differ
     ContactMap copy = w.c;  // a fresh index over the same map: a rebuild
     copy.rehash();
     GatherIndex fresh;
@@ -114,4 +126,11 @@ TEST_CASE("gather index: followed through 3000 creations and removals, bitwise e
                     << ", rebuilds of the followed index " << followed.rebuilds());
   CHECK(max_row > 8);                  // rows had to grow
   CHECK(followed.rebuilds() < 10);     // the log was followed, not rebuilt every round
+}
+
+}  // namespace
+
+TEST_CASE("gather index: followed through 3000 creations and removals, bitwise equal to the oracle and to a rebuild") {
+  follow_and_check(40);
+  follow_and_check(43);
 }

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <immintrin.h>
 #include <limits>
 #include <stdexcept>
 
@@ -321,6 +322,64 @@ std::int32_t entry_of(std::int64_t s, int side) { return static_cast<std::int32_
 constexpr std::size_t kMaxSlots = (std::numeric_limits<std::int32_t>::max() - 1) / 2;
 }  // namespace
 
+namespace {
+#if defined(__AVX512F__)
+// GatherIndex::gather_range for particles [begin, begin + 8m), 8 at a time; returns where the
+// scalar loop takes over. Lane i sums row i's entries in their order (entry j in round j,
+// masked off once j reaches the row's count), so the sums are the scalar loop's bit for bit;
+// the round ends when every row of the 8 is done. End b's torque is read by address (a 64-bit
+// gather from either torque array), the sign of F by one FMA with ±1, which is exact. Against
+// the scalar loop: the gather + second kick phase −15 to −23 % (bench/RESULTS.md, session 16):
+// the scalar loop's unpredictable trip counts and its chain entry → slot → value per entry
+// become 7 gathers per round for 8 rows.
+std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32_t* __restrict entries, std::int64_t capacity,
+                          const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
+                          const double* const (&torque)[2][3], double* __restrict pfx, double* __restrict pfy,
+                          double* __restrict pfz, double* __restrict ptx, double* __restrict pty, double* __restrict ptz,
+                          std::int64_t begin, std::int64_t end, double& t2max) {
+  const __m256i row_offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(static_cast<int>(capacity)));
+  __m512i base[2][3];  // the torque arrays' addresses, per end and component
+  for (int side = 0; side < 2; ++side)
+    for (int c = 0; c < 3; ++c) base[side][c] = _mm512_set1_epi64(reinterpret_cast<std::int64_t>(torque[side][c]));
+  const __m512d zero = _mm512_setzero_pd();
+  __m512d t2 = zero;
+  std::int64_t k = begin;
+  for (; k + 8 <= end; k += 8) {
+    const __m256i cnt = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(count + k));
+    const std::int32_t* rows = entries + k * capacity;
+    __m512d f_x = zero, f_y = zero, f_z = zero, t_x = zero, t_y = zero, t_z = zero;
+    for (int j = 0;; ++j) {
+      const __mmask8 live = _mm256_cmpgt_epi32_mask(cnt, _mm256_set1_epi32(j));
+      if (live == 0) break;
+      const __m256i e = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), live, _mm256_add_epi32(row_offsets, _mm256_set1_epi32(j)), rows, 4);
+      const __m256i slot = _mm256_srli_epi32(e, 1), side = _mm256_and_si256(e, _mm256_set1_epi32(1));
+      const __mmask8 on_b = _mm256_test_epi32_mask(side, side);
+      // End a gets +F, end b −F: sign = 1 − 2 side.
+      const __m512d sign = _mm512_fnmadd_pd(_mm512_set1_pd(2.0), _mm512_cvtepi32_pd(side), _mm512_set1_pd(1.0));
+      f_x = _mm512_mask3_fmadd_pd(sign, _mm512_mask_i32gather_pd(zero, live, slot, fx, 8), f_x, live);
+      f_y = _mm512_mask3_fmadd_pd(sign, _mm512_mask_i32gather_pd(zero, live, slot, fy, 8), f_y, live);
+      f_z = _mm512_mask3_fmadd_pd(sign, _mm512_mask_i32gather_pd(zero, live, slot, fz, 8), f_z, live);
+      const __m512i offset = _mm512_slli_epi64(_mm512_cvtepu32_epi64(slot), 3);
+      const auto torque_at = [&](int c) {
+        const __m512i address = _mm512_add_epi64(_mm512_mask_blend_epi64(on_b, base[0][c], base[1][c]), offset);
+        return _mm512_mask_i64gather_pd(zero, live, address, nullptr, 1);
+      };
+      t_x = _mm512_mask_add_pd(t_x, live, t_x, torque_at(0));
+      t_y = _mm512_mask_add_pd(t_y, live, t_y, torque_at(1));
+      t_z = _mm512_mask_add_pd(t_z, live, t_z, torque_at(2));
+    }
+    _mm512_storeu_pd(pfx + k, f_x); _mm512_storeu_pd(pfy + k, f_y); _mm512_storeu_pd(pfz + k, f_z);
+    _mm512_storeu_pd(ptx + k, t_x); _mm512_storeu_pd(pty + k, t_y); _mm512_storeu_pd(ptz + k, t_z);
+    t2 = _mm512_max_pd(t2, _mm512_fmadd_pd(t_z, t_z, _mm512_fmadd_pd(t_y, t_y, _mm512_mul_pd(t_x, t_x))));
+  }
+  alignas(64) double lane_max[8];
+  _mm512_store_pd(lane_max, t2);
+  for (const double v : lane_max) t2max = std::max(t2max, v);
+  return k;
+}
+#endif
+}  // namespace
+
 void GatherIndex::add(std::int32_t particle, std::int32_t entry, std::int64_t partner) {
   const std::int64_t row = particle * capacity_;
   std::int64_t j = count_[particle]++;
@@ -413,7 +472,11 @@ double GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int6
   double* __restrict ptx = p.tx.data();
   double* __restrict pty = p.ty.data();
   double* __restrict ptz = p.tz.data();
-  for (std::int64_t k = begin; k < end; ++k) {
+  std::int64_t k = begin;
+#if defined(__AVX512F__)
+  k = gather_lanes(count, entries, capacity, fx, fy, fz, torque, pfx, pfy, pfz, ptx, pty, ptz, begin, end, t2max);
+#endif
+  for (; k < end; ++k) {
     double f_x = 0, f_y = 0, f_z = 0, t_x = 0, t_y = 0, t_z = 0;
     // Branch-free: which end a slot entry is for is as good as random, so a branch on it
     // would be mispredicted half the time. End a gets +F and T_a, end b −F and T_b.
