@@ -122,12 +122,11 @@ template <class V>
   store(z, v.z, keep);
 }
 
-// The particle fields a contact reads, packed per particle into one 128-byte record (two
-// cache lines, 64-byte aligned) so a lane loads its particle with two vector loads instead of
-// 13 scattered ones: position, velocity, angular velocity, orientation (src/engine/packed_particles.hpp).
-inline constexpr int kPackedStride = 16;
-enum PackedField : int { kPx, kPy, kPz, kVx, kVy, kVz, kWx, kWy, kWz, kQw, kQx, kQy, kQz, kPackedFields };
-static_assert(kPackedFields <= kPackedStride);
+// The particle arrays a contact reads (the SoA state of state/particles.hpp): position,
+// velocity, angular velocity, orientation.
+struct ParticleFields {
+  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *qw, *qx, *qy, *qz;
+};
 
 template <class V>
 struct ParticleLanes {
@@ -135,66 +134,30 @@ struct ParticleLanes {
   QuatLanes<V> q;
 };
 
+// a[index[0..W)]: with AVX-512 one `vgatherdpd`, otherwise lane by lane. The lanes read the
+// SoA arrays directly: the 128-byte records packed each step that they read before cost more to
+// write than they saved (bench/RESULTS.md, session 16).
+template <class V>
+[[gnu::always_inline]] inline V load_lanes(const double* __restrict a, const std::int32_t* __restrict index) {
 #if defined(__AVX512F__)
-// Rows r[0..7] → columns r[0..7] (8×8 doubles): 8 unpacks and 16 128-bit lane shuffles.
-[[gnu::always_inline]] inline void transpose8(__m512d r[8]) {
-  __m512d t[8], u[8];
-  for (int i = 0; i < 4; ++i) {
-    t[2 * i] = _mm512_unpacklo_pd(r[2 * i], r[2 * i + 1]);
-    t[2 * i + 1] = _mm512_unpackhi_pd(r[2 * i], r[2 * i + 1]);
-  }
-  u[0] = _mm512_shuffle_f64x2(t[0], t[2], 0x88);
-  u[1] = _mm512_shuffle_f64x2(t[0], t[2], 0xDD);
-  u[2] = _mm512_shuffle_f64x2(t[1], t[3], 0x88);
-  u[3] = _mm512_shuffle_f64x2(t[1], t[3], 0xDD);
-  u[4] = _mm512_shuffle_f64x2(t[4], t[6], 0x88);
-  u[5] = _mm512_shuffle_f64x2(t[4], t[6], 0xDD);
-  u[6] = _mm512_shuffle_f64x2(t[5], t[7], 0x88);
-  u[7] = _mm512_shuffle_f64x2(t[5], t[7], 0xDD);
-  r[0] = _mm512_shuffle_f64x2(u[0], u[4], 0x88);
-  r[4] = _mm512_shuffle_f64x2(u[0], u[4], 0xDD);
-  r[1] = _mm512_shuffle_f64x2(u[2], u[6], 0x88);
-  r[5] = _mm512_shuffle_f64x2(u[2], u[6], 0xDD);
-  r[2] = _mm512_shuffle_f64x2(u[1], u[5], 0x88);
-  r[6] = _mm512_shuffle_f64x2(u[1], u[5], 0xDD);
-  r[3] = _mm512_shuffle_f64x2(u[3], u[7], 0x88);
-  r[7] = _mm512_shuffle_f64x2(u[3], u[7], 0xDD);
-}
+  if constexpr (std::is_same_v<V, stdx::native_simd<double>> && V::size() == 8)
+    return V(_mm512_i32gather_pd(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(index)), a, 8));
 #endif
-
-// Field f of the records index[0..W), lane by lane.
-template <class V>
-[[gnu::always_inline]] inline V load_field(const double* __restrict packed, const std::int32_t* __restrict index, int f) {
-  return V([&](auto i) { return packed[static_cast<std::ptrdiff_t>(index[i]) * kPackedStride + f]; });
+  return V([&](auto i) { return a[index[i]]; });
 }
 
-// The particles index[0..W) from the packed records.
+// The particles index[0..W).
 template <class V>
-[[gnu::always_inline]] inline ParticleLanes<V> load_particles(const double* __restrict packed, const std::int32_t* __restrict index) {
-#if defined(__AVX512F__)
-  if constexpr (std::is_same_v<V, stdx::native_simd<double>> && V::size() == 8) {
-    __m512d lo[8], hi[8];
-    for (int i = 0; i < 8; ++i) {
-      const double* rec = packed + static_cast<std::ptrdiff_t>(index[i]) * kPackedStride;
-      lo[i] = _mm512_load_pd(rec);
-      hi[i] = _mm512_load_pd(rec + 8);
-    }
-    transpose8(lo);
-    transpose8(hi);
-    return {{V(lo[kPx]), V(lo[kPy]), V(lo[kPz])}, {V(lo[kVx]), V(lo[kVy]), V(lo[kVz])},
-            {V(lo[kWx]), V(lo[kWy]), V(hi[kWz - 8])}, {V(hi[kQw - 8]), V(hi[kQx - 8]), V(hi[kQy - 8]), V(hi[kQz - 8])}};
-  }
-#endif
-  const auto field = [&](int f) { return load_field<V>(packed, index, f); };
-  return {{field(kPx), field(kPy), field(kPz)}, {field(kVx), field(kVy), field(kVz)},
-          {field(kWx), field(kWy), field(kWz)}, {field(kQw), field(kQx), field(kQy), field(kQz)}};
+[[gnu::always_inline]] inline ParticleLanes<V> load_particles(const ParticleFields& f, const std::int32_t* __restrict index) {
+  const auto field = [&](const double* a) { return load_lanes<V>(a, index); };
+  return {{field(f.x), field(f.y), field(f.z)}, {field(f.vx), field(f.vy), field(f.vz)},
+          {field(f.wx), field(f.wy), field(f.wz)}, {field(f.qw), field(f.qx), field(f.qy), field(f.qz)}};
 }
 
-// The positions alone of the particles index[0..W) from the packed records, lane by lane
-// (the contact detection's loads: 3 of a record's fields).
+// The positions alone of the particles index[0..W) (the contact detection's loads).
 template <class V>
-[[gnu::always_inline]] inline Vec3Lanes<V> load_positions(const double* __restrict packed, const std::int32_t* __restrict index) {
-  return {load_field<V>(packed, index, kPx), load_field<V>(packed, index, kPy), load_field<V>(packed, index, kPz)};
+[[gnu::always_inline]] inline Vec3Lanes<V> load_positions(const ParticleFields& f, const std::int32_t* __restrict index) {
+  return {load_lanes<V>(f.x, index), load_lanes<V>(f.y, index), load_lanes<V>(f.z, index)};
 }
 
 }  // namespace dustdem::lanes

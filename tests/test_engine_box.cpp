@@ -13,6 +13,7 @@
 #include "aggregate/aggregate.hpp"
 #include "analysis/kinetic_pressure.hpp"
 #include "engine_fixtures.hpp"
+#include "simd_lanes.hpp"
 #include "util/random.hpp"
 
 using namespace dustdem;
@@ -315,17 +316,12 @@ TEST_CASE("contact detection through the lanes takes exactly the pairs the scala
   REQUIRE(want.size() > 300);                 // the knife-edge pairs fall on both sides
   REQUIRE(want.size() < n_pairs - 300);
   REQUIRE(across > 50);
-  PackedParticles packed;
-  VerletCandidates unpacked(0.6 * r1, 2.6 * r1);
-  unpacked.restore(pairs, L, 0, 0);
-  CHECK_THROWS_AS(unpacked.take_touching(p, packed, dom, law), std::logic_error);  // records never packed
-  packed.pack(p, dom);
   const int threads_before = omp_get_max_threads();
   for (int threads : {1, 2}) {
     omp_set_num_threads(threads);
     VerletCandidates candidates(0.6 * r1, 2.6 * r1);
     candidates.restore(pairs, L, 0, 0);
-    const auto got = candidates.take_touching(p, packed, dom, law);
+    const auto got = candidates.take_touching(p, dom, law);
     REQUIRE(got.size() == want.size());
     for (std::size_t k = 0; k < got.size(); ++k) {
       CHECK(got[k].a == want[k].a);

@@ -6,8 +6,6 @@
 // quantity in the set (a component that cancels to ~0 cannot be compared relatively).
 #include <doctest/doctest.h>
 
-#include <omp.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -18,6 +16,7 @@
 
 #include "contact_kernel_lanes.hpp"
 #include "engine/contact_force_pass.hpp"
+#include "engine/particle_arrays.hpp"
 #include "model/material.hpp"
 
 using namespace dustdem;
@@ -225,9 +224,7 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
   ForcePassSums init;
   init.roll = 1e-20;  // running sums continue
   const ForcePassSums ref = evaluate_contacts_scalar(s.law, p, c_ref, dom, Ldot, s.law.dt, first_new, o_ref, init);
-  PackedParticles packed;
-  packed.pack(p, dom);
-  const ForcePassSums vec = evaluate_contacts(s.law, p, c_vec, dom, Ldot, s.law.dt, first_new, o_vec, init, packed);
+  const ForcePassSums vec = evaluate_contacts(s.law, p, c_vec, dom, Ldot, s.law.dt, first_new, o_vec, init);
   REQUIRE(ref.broken > 0);
   CHECK(vec.broken == ref.broken);
   CHECK(vec.n_positive == ref.n_positive);
@@ -263,39 +260,36 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
   CHECK(ref.twist > 0);
 }
 
-TEST_CASE("record pack: every field of every record is the particle's, bit for bit, and the padding is zero") {
-  // The AVX-512 pack transposes 8 particles at a time and copies a tail of n mod 8 one by one:
-  // sizes with every tail, on 1 and on 2 threads, against the field-by-field definition.
+TEST_CASE("particle lanes: every field of every lane is the indexed particle's, bit for bit") {
+  // The contact pass and the contact detection read both ends' state through these loads
+  // (engine/particle_arrays.hpp's particle_fields and the lanes' load_particles and
+  // load_positions). Every field filled with its own values; indices in no order, with repeats.
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);
-  const Domain dom(PeriodicBox{1.0, 1e-5, 1.0}, 1.0, 16);  // parallel from 16 particles
-  const int threads_before = omp_get_max_threads();
-  for (std::size_t n : {1, 7, 8, 9, 15, 16, 17, 63, 1001}) {
-    Particles p;
-    p.resize(n);
-    // The record's fields in the order of kernels/simd_lanes.hpp: filled here, checked below.
-    const std::vector<DoubleArray*> fields{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz};
-    REQUIRE(fields.size() == static_cast<std::size_t>(lanes::kPackedFields));
-    for (auto* f : fields)
-      for (auto& v : *f) v = u(rng);
-    for (int threads : {1, 2}) {
-      omp_set_num_threads(threads);
-      PackedParticles packed;
-      packed.pack(p, dom);
-      REQUIRE(packed.size() == n);
-      std::size_t wrong = 0;
-      for (std::size_t k = 0; k < n; ++k) {
-        const double* r = packed.data() + k * lanes::kPackedStride;
-        for (int f = 0; f < lanes::kPackedStride; ++f) {
-          const double want = f < lanes::kPackedFields ? (*fields[static_cast<std::size_t>(f)])[k] : 0.0;
-          if (std::memcmp(&r[f], &want, sizeof want) != 0) ++wrong;
-        }
+  constexpr std::size_t n = 61;
+  constexpr std::size_t W = lanes::Doubles::size();
+  Particles p;
+  p.resize(n);
+  const std::vector<DoubleArray*> fields{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz};
+  for (auto* f : fields)
+    for (auto& v : *f) v = u(rng);
+  std::size_t wrong = 0, checked = 0;
+  for (int round = 0; round < 50; ++round) {
+    alignas(64) std::int32_t index[W];
+    for (auto& i : index) i = static_cast<std::int32_t>(rng() % n);
+    const lanes::ParticleLanes<lanes::Doubles> got = lanes::load_particles<lanes::Doubles>(particle_fields(p), index);
+    const lanes::Vec3Lanes<lanes::Doubles> x = lanes::load_positions<lanes::Doubles>(particle_fields(p), index);
+    const lanes::Doubles loaded[] = {got.x.x, got.x.y, got.x.z, got.v.x, got.v.y, got.v.z, got.w.x, got.w.y, got.w.z,
+                                     got.q.w, got.q.x, got.q.y, got.q.z, x.x,     x.y,     x.z};
+    for (std::size_t f = 0; f < std::size(loaded); ++f)
+      for (std::size_t i = 0; i < W; ++i) {
+        const double want = (*fields[f % fields.size()])[static_cast<std::size_t>(index[i])], have = loaded[f][i];
+        if (std::memcmp(&want, &have, sizeof want) != 0) ++wrong;
+        ++checked;
       }
-      INFO("n = " << n << ", threads = " << threads);
-      CHECK(wrong == 0);
-    }
   }
-  omp_set_num_threads(threads_before);
+  INFO(checked << " lane values checked");
+  CHECK(wrong == 0);
 }
 
 TEST_CASE("the y(x) table in the lanes: the native loads give the generic gathers' values bit for bit, and YTable::z's to 1e-13") {

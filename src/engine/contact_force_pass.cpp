@@ -2,13 +2,13 @@
 
 #include <algorithm>
 #include <array>
-#include <immintrin.h>
 #include <limits>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
 #include "contact_kernel_lanes.hpp"
+#include "engine/particle_arrays.hpp"
 
 namespace dustdem {
 
@@ -133,11 +133,12 @@ namespace {
 // between runs that differ only in storage or rebuild schedule, or, later, in MPI ranks).
 //
 // The longest function of the engine (125 lines), kept whole on purpose: the vector
-// loop needs its 26 restrict pointers declared in its own scope (reached through a capture or
-// a struct they lose the no-alias promise: 8-10 % slower, measured in session 4).
+// loop needs its 25 restrict pointers declared in its own scope (reached through a capture or
+// a struct they lose the no-alias promise: 8-10 % slower, measured in session 4). The 13
+// particle arrays it only reads, by index, come in a lanes::ParticleFields.
 ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                      double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                     const PackedParticles& packed, std::int64_t live, std::int32_t owned) {
+                                     std::int64_t live, std::int32_t owned) {
   const std::size_t nc = c.size();
   out.resize(nc);
   const StepLaws laws(law, static_cast<std::int64_t>(std::min(first_new, nc)));
@@ -182,33 +183,23 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     double* __restrict ox = out.x.data();
     double* __restrict ofn = out.F_jkr.data();
     double* __restrict ofd = out.F_damp.data();
-    const double* __restrict rec = packed.data();
+    const lanes::ParticleFields fields = particle_fields(p);
     // Lanes of slots below `done` (the block's last group, moved back to end there) or at and
     // past `live` (padding) are dead: evaluated, but nothing they give is kept.
     std::int64_t done = begin;
     for (std::int64_t g = begin; g < end;) {
       const bool partial = g < done || g + kLanes > n_live;
-      // Prefetches. Six groups ahead: end b's record (end b of a slot is the particle's neighbour
-      // in space, not in memory; in a compressed state most of them miss the L2 cache). Two
-      // groups ahead: the lines of the 23 slot streams read and written here, which the
-      // hardware prefetcher does not keep up with (measured: 1.11x at phi = 0.3 on 1 thread).
-      // Both run on past the block's end into the next block's slots, which this thread
-      // usually takes next: stopped at the block's end, the first groups of every block went
-      // without (the records six groups ahead and bounded by the slot count: 1.011 at the 2^14
-      // start and 1.013 at phi = 0.3 on 1 thread, 5 pairs each on the Intel VM; 4 or 10 groups
-      // ahead no better).
-      if (g + 7 * kLanes <= n_slots) {
-        for (std::int64_t i = 6 * kLanes; i < 7 * kLanes; ++i) {
-          const double* r = rec + static_cast<std::ptrdiff_t>(cb[g + i]) * lanes::kPackedStride;
-          __builtin_prefetch(r);
-          __builtin_prefetch(r + 8);
-        }
-      }
+      // Prefetches two groups ahead: the lines of the 23 slot streams read and written here,
+      // which the hardware prefetcher does not keep up with (measured: 1.11x at phi = 0.3 on 1
+      // thread). They run on past the block's end into the next block's slots, which this thread
+      // usually takes next (1.011 at the 2^14 start and 1.013 at phi = 0.3 on 1 thread, 5 pairs
+      // each on the Intel VM). End b's particle is not prefetched: its 13 fields are 13 lines,
+      // and prefetching them cost more than it saved (0.89 at phi = 0.3 on 2 threads, session 16).
       if (g + 3 * kLanes <= n_slots) {
         prefetch_for_write(g + 2 * kLanes, bax, bay, baz, bbx, bby, bbz, phi, npx, npy, npz, ofx, ofy, ofz, otax, otay, otaz, otbx, otby,
                            otbz, od, ox, ofn, ofd);
       }
-      const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(rec, ca + g), pb = lanes::load_particles<V>(rec, cb + g);
+      const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(fields, ca + g), pb = lanes::load_particles<V>(fields, cb + g);
       // MODEL §6.4 minimum image and relative velocity.
       const lanes::MinimumImageLanes<V> im = lanes::minimum_image(pa.x - pb.x, image.L, image.inv_L);
       const lanes::LaneInput<V> in{im.r, (pa.v - pb.v) - Ldot * im.shift, pa.w, pb.w, pa.q, pb.q,
@@ -286,12 +277,10 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
 }  // namespace
 
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
-                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                const PackedParticles& packed, std::int32_t owned) {
-  if (packed.size() != p.size()) throw std::logic_error("evaluate_contacts: the packed records are not of the current particles");
+                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init, std::int32_t owned) {
   const auto nc = static_cast<std::int64_t>(c.size());
   if (nc >= kLanes || nc == 0)
-    return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, packed, nc, owned);
+    return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, nc, owned);
   // Fewer contacts than lanes: through the lanes on a copy padded with repeats of slot 0.
   ContactMap padded;
   padded.a = c.a;
@@ -303,7 +292,7 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     for (const auto& f : kContactFields) (padded.*f.member).push_back((c.*f.member)[0]);
   }
   SlotOutputs padded_out;
-  const ForcePassSums s = evaluate_contact_lanes(law, p, padded, dom, Ldot, damping_dt, first_new, padded_out, init, packed, nc, owned);
+  const ForcePassSums s = evaluate_contact_lanes(law, p, padded, dom, Ldot, damping_dt, first_new, padded_out, init, nc, owned);
   out.resize(static_cast<std::size_t>(nc));
   for (std::int64_t k = 0; k < nc; ++k) {
     for (const auto& f : kContactFields) (c.*f.member)[k] = (padded.*f.member)[k];

@@ -9,7 +9,6 @@
 
 #include "contact_kernel.hpp"
 #include "engine/domain.hpp"
-#include "engine/packed_particles.hpp"
 #include "state/contact_map.hpp"
 #include "state/particles.hpp"
 #include "state/slot_outputs.hpp"
@@ -30,13 +29,11 @@ struct ForcePassSums {
 // three displacements are zero at creation). The pass's sums are added, block by block, to `init`.
 // Contacts go through the vector kernel (kernels/contact_kernel_lanes.hpp) W at a time; the
 // lanes it flags, and the tail of the last block, through the scalar kernel.
-// `packed` holds the records of p's current state (PackedParticles::pack, which the step
-// calls once for the contact detection and this pass).
 // Under a domain decomposition only the contacts whose end a is one of the rank's own
 // particles (index < `owned`) are added to the sums; each contact is then booked once.
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                const PackedParticles& packed, std::int32_t owned = std::numeric_limits<std::int32_t>::max());
+                                std::int32_t owned = std::numeric_limits<std::int32_t>::max());
 
 // The same pass with every contact through the scalar kernel (kernels/contact_kernel.hpp): the
 // reference the vector pass is tested and benchmarked against.

@@ -6,10 +6,10 @@
 
 namespace dustdem {
 
-enum class Phase { Drift, Neighbours, Pack, Contacts, Forces, Removal, GatherKick, Observers, Count };
+enum class Phase { Drift, Neighbours, Contacts, Forces, Removal, GatherKick, Observers, Count };
 
 inline constexpr std::array<std::string_view, static_cast<int>(Phase::Count)> kPhaseNames = {
-    "kick+drift+wrap", "neighbour rebuild", "record pack", "contact detection", "contact forces", "contact removal",
+    "kick+drift+wrap", "neighbour rebuild", "contact detection", "contact forces", "contact removal",
     "gather+second kick", "observers"};
 
 class PhaseTimers {

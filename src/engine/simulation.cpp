@@ -89,7 +89,6 @@ std::vector<ContactRecord> Simulation::contact_records() const {
 void Simulation::step() {
   timers_.run(Phase::Drift, [&] { drift(); });                   // steps 1-3
   timers_.run(Phase::Neighbours, [&] { update_neighbours(); });  // skin check, rebuild, re-sort
-  timers_.run(Phase::Pack, [&] { packed_.pack(p_, dom_); });     // the records detection and forces read
   timers_.run(Phase::Contacts, [&] { form_new_contacts(); });    // step 4: new contacts
   timers_.run(Phase::Forces, [&] { evaluate_forces(true); });    // steps 5-6, per slot
   timers_.run(Phase::Removal, [&] { remove_broken(); });         // step 4: broken contacts
@@ -102,7 +101,6 @@ void Simulation::run(std::int64_t steps) {
 }
 
 void Simulation::refresh_forces() {
-  packed_.pack(p_, dom_);
   evaluate_forces(false);
   remove_broken();
   gather_forces();
@@ -136,7 +134,7 @@ void Simulation::update_neighbours() {
 
 void Simulation::form_new_contacts() {
   first_new_slot_ = c_.size();  // new contacts are appended: slots from here were made this step
-  auto touching = candidates_.take_touching(p_, packed_, dom_, law_.normal);
+  auto touching = candidates_.take_touching(p_, dom_, law_.normal);
   if (dd_) {  // a pair of two ghosts is the business of their owners
     const auto n_owned = static_cast<std::int32_t>(dd_->n_owned());
     std::erase_if(touching, [n_owned](const CandidatePair& pr) { return pr.a >= n_owned && pr.b >= n_owned; });
@@ -158,7 +156,7 @@ void Simulation::evaluate_forces(bool advance_state) {
   const double Ldot = dom_.box().rate(t_);
   const ForcePassSums s = cfg_.scalar_contact_pass
                               ? evaluate_contacts_scalar(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init)
-                              : evaluate_contacts(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init, packed_, owned());
+                              : evaluate_contacts(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init, owned());
   sums_ = {s.virial_jkr, s.virial_damp, s.force_jkr, s.n_positive, s.force_positive};
   lost_.roll = s.roll;
   lost_.slide = s.slide;

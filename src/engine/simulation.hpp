@@ -131,7 +131,6 @@ class Simulation {
   Particles p_;
   ContactMap c_;
   SlotOutputs out_;
-  PackedParticles packed_;  // scratch: the records the contact detection and the force pass read (packed each step)
   VerletCandidates candidates_;
   GatherIndex gather_;
 

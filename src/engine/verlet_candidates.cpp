@@ -6,6 +6,7 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "engine/particle_arrays.hpp"
 #include "simd_lanes.hpp"
 
 namespace dustdem {
@@ -46,38 +47,26 @@ bool VerletCandidates::rebuild(Particles& p, ContactMap& c, Domain& dom, bool re
   return resort;
 }
 
-std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, const PackedParticles& packed, const Domain& dom,
-                                                           const JkrNormalLaw& law) {
-  if (packed.size() != p.size())
-    throw std::logic_error("VerletCandidates::take_touching: the packed records are not of the current particles");
+std::vector<CandidatePair> VerletCandidates::take_touching(const Particles& p, const Domain& dom, const JkrNormalLaw& law) {
   using V = lanes::Doubles;
   constexpr auto W = static_cast<std::int64_t>(V::size());
   const auto m = static_cast<std::int64_t>(pairs_.size());
   const std::int64_t groups = m / W;
-  constexpr std::int64_t kAhead = 4;
   const Domain::ImageRule image = dom.image_rule();
   const CandidatePair* pairs = pairs_.data();
-  const double* rec = packed.data();
+  const lanes::ParticleFields fields = particle_fields(p);
   std::vector<std::vector<std::int64_t>> found(static_cast<std::size_t>(omp_get_max_threads()));
 #pragma omp parallel if (dom.parallel(m))
   {
     auto& mine = found[static_cast<std::size_t>(omp_get_thread_num())];
 #pragma omp for schedule(static)
     for (std::int64_t g = 0; g < groups; ++g) {
-      // Both records of the pairs kAhead groups ahead: a candidate's partner is near in space,
-      // not in memory, and at 2^18 or in compressed states its record is mostly not in L2 (the
-      // detection phase: −18 % at the 2^18 start, −7 to −12 % at φ = 0.3; bench/RESULTS.md).
-      if (g + kAhead < groups)
-        for (std::int64_t i = 0; i < W; ++i) {
-          __builtin_prefetch(rec + static_cast<std::ptrdiff_t>(pairs[(g + kAhead) * W + i].a) * lanes::kPackedStride);
-          __builtin_prefetch(rec + static_cast<std::ptrdiff_t>(pairs[(g + kAhead) * W + i].b) * lanes::kPackedStride);
-        }
       std::int32_t ia[W], ib[W];
       for (std::int64_t i = 0; i < W; ++i) { ia[i] = pairs[g * W + i].a; ib[i] = pairs[g * W + i].b; }
       // The pair vector as the contact pass forms it (MODEL §6.4): the scalar minimum image's
       // operations, so a pair forms here exactly when it would by Domain::separation.
       const lanes::Vec3Lanes<V> r =
-          lanes::minimum_image(lanes::load_positions<V>(rec, ia) - lanes::load_positions<V>(rec, ib), image.L, image.inv_L).r;
+          lanes::minimum_image(lanes::load_positions<V>(fields, ia) - lanes::load_positions<V>(fields, ib), image.L, image.inv_L).r;
       const typename V::mask_type touch = law.forms(lanes::dot(r, r));
       if (lanes::stdx::any_of(touch)) [[unlikely]]
         for (std::int64_t i = 0; i < W; ++i)

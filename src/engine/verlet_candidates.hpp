@@ -7,7 +7,6 @@
 #include <vector>
 
 #include "engine/domain.hpp"
-#include "engine/packed_particles.hpp"
 #include "normal_law.hpp"
 #include "state/candidate_pair.hpp"
 #include "state/contact_map.hpp"
@@ -38,10 +37,8 @@ class VerletCandidates {
   // A broken contact's pair goes back to the list.
   void add(CandidatePair pr) { pairs_.push_back(pr); }
   // The candidates that now touch (law.forms), in list order, removed from the list. W pairs
-  // at a time through the lanes, from `packed` (the records of p's current state); the last
-  // pairs, fewer than W, from p.
-  std::vector<CandidatePair> take_touching(const Particles& p, const PackedParticles& packed, const Domain& dom,
-                                           const JkrNormalLaw& law);
+  // at a time through the lanes; the last pairs, fewer than W, one by one.
+  std::vector<CandidatePair> take_touching(const Particles& p, const Domain& dom, const JkrNormalLaw& law);
 
  private:
   double skin_ = 0, cutoff_ = 0;
