@@ -309,18 +309,16 @@ std::int64_t partner_of(std::uint64_t key, int side) {  // key = (min id) << 32 
 // The entry of slot s's end a (side 0) or b (side 1); GatherIndex::sync checks s < kMaxSlots.
 std::int32_t entry_of(std::int64_t s, int side) { return static_cast<std::int32_t>(2 * s + side); }
 constexpr std::size_t kMaxSlots = (std::numeric_limits<std::int32_t>::max() - 1) / 2;
-}  // namespace
 
-namespace {
 #if defined(__AVX512F__)
 // GatherIndex::gather_range for particles [begin, begin + 8m), 8 at a time; returns where the
 // scalar loop takes over. Lane i sums row i's entries in their order (entry j in round j,
 // masked off once j reaches the row's count), so the sums are the scalar loop's bit for bit;
 // the round ends when every row of the 8 is done. End b's torque is read by address (a 64-bit
 // gather from either torque array), the sign of F by one FMA with ±1, which is exact. Against
-// the scalar loop: the gather + second kick phase −15 to −23 % (bench/RESULTS.md, session 16):
-// the scalar loop's unpredictable trip counts and its chain entry → slot → value per entry
-// become 7 gathers per round for 8 rows.
+// the scalar loop: the gather + second kick phase −17 to −19 % on 1 thread, −6 to −11 % on 2
+// (bench/RESULTS.md, session 16): the scalar loop's unpredictable trip counts and its chain
+// entry → slot → value per entry become 7 gathers per round for 8 rows.
 std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32_t* __restrict entries, std::int64_t capacity,
                           const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                           const double* const (&torque)[2][3], double* __restrict pfx, double* __restrict pfy,
