@@ -12,10 +12,11 @@
 #
 # Runs live in runs/paper-2p14/RUN (ignored by git), their carried state in
 # docs/reproduction/paper-2p14/carry/RUN (tools/carry_run.sh), the finished figures and CSVs in
-# docs/reproduction/paper-2p14/RUN. Every stint of every run uses one binary,
-# runs/paper-2p14/bin/dustdem, carried too (carry/bin): it is built once for x86-64-v4 (AVX-512), not
-# -march=native, so that it runs, and gives the same numbers, on any such machine. dustdem continues
-# a run bit for bit on any thread count.
+# docs/reproduction/paper-2p14/RUN. The runs use one binary, runs/paper-2p14/bin/dustdem, carried
+# too (carry/bin): it is built for x86-64-v4 (AVX-512), not -march=native, so that it runs, and
+# gives the same numbers, on any such machine. dustdem continues a run bit for bit on any thread
+# count. The binary is replaced only by a version shown to give the same trajectories bit for bit;
+# bin/COMMIT, the run's history and docs/reproduction/REPRODUCTION.md record the switch.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
