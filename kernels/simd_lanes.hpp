@@ -3,7 +3,6 @@
 // GCC's std::experimental::simd. The width is the build's: 8 doubles with AVX-512, 4 with AVX2,
 // 2 with the portable SSE2 baseline; the same source serves every width, and the scalar kernel
 // (contact_kernel.hpp) stays the reference it is tested against (tests/test_simd_kernel.cpp).
-#include <cstddef>
 #include <cstdint>
 #include <type_traits>
 // GCC 12 warns "may be used uninitialized" inside its own AVX-512 intrinsics (the undefined
@@ -136,7 +135,9 @@ struct ParticleLanes {
 
 // a[index[0..W)]: with AVX-512 one `vgatherdpd`, otherwise lane by lane. The lanes read the
 // SoA arrays directly: the 128-byte records packed each step that they read before cost more to
-// write than they saved (bench/RESULTS.md, session 16).
+// write than they saved (bench/RESULTS.md, session 16). Unlike the table lookups of `gather`
+// above, the 13 loads of a particle share one index vector, and here the gathers win: lane by
+// lane the step ran at 0.95× on the Intel VM (session 16).
 template <class V>
 [[gnu::always_inline]] inline V load_lanes(const double* __restrict a, const std::int32_t* __restrict index) {
 #if defined(__AVX512F__)

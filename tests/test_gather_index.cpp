@@ -1,10 +1,13 @@
 // The gather index against a brute-force oracle: after random creations and removals of
 // contacts (followed from the ContactMap's change log, not rebuilt), every particle's force
 // and torque equal, bit for bit, the sum over its contacts taken in the order of the
-// partners' ids; and the index rebuilt from scratch gives the same bits. Two sizes: 40
-// particles (with AVX-512, all of them through the 8-lane gather) and 43 (the last 3 through
-// the scalar loop after it).
+// partners' ids; and the index rebuilt from scratch gives the same bits. Sizes: 40 particles
+// (with AVX-512, all of them through the 8-lane gather), 43 (the last 3 through the scalar
+// loop after it), and 525 on 2 threads (two blocks of the gather, the second with a tail). A
+// build without AVX-512 runs the scalar loop alone. The AVX-512 gathers are invisible to
+// AddressSanitizer: this oracle is what guards their bounds.
 #include <doctest/doctest.h>
+#include <omp.h>
 
 #include <algorithm>
 #include <random>
@@ -19,16 +22,16 @@ using namespace dustdem;
 namespace {
 
 struct Network {
-  std::size_t kN;
+  std::size_t n_particles;
   Particles p;
   ContactMap c;
   SlotOutputs out;
   std::mt19937_64 rng{17};
   std::uniform_real_distribution<double> u{-1.0, 1.0};
 
-  explicit Network(std::size_t n) : kN(n) {
-    p.resize(kN);
-    for (std::size_t k = 0; k < kN; ++k) p.id[k] = static_cast<std::int64_t>((k * 13) % kN);  // ids not in storage order
+  explicit Network(std::size_t n) : n_particles(n) {
+    p.resize(n_particles);
+    for (std::size_t k = 0; k < n_particles; ++k) p.id[k] = static_cast<std::int64_t>((k * 13) % n_particles);  // ids not in storage order
   }
   void connect(std::int32_t i, std::int32_t j) {
     if (p.id[i] > p.id[j]) std::swap(i, j);
@@ -48,9 +51,9 @@ struct Network {
 
 // F and T of particle k summed over its contacts in partner-id order, by brute force.
 std::vector<double> oracle(const Network& w) {
-  const std::size_t kN = w.kN;
-  std::vector<double> ft(6 * kN, 0.0);
-  for (std::size_t k = 0; k < kN; ++k) {
+  const std::size_t n_particles = w.n_particles;
+  std::vector<double> ft(6 * n_particles, 0.0);
+  for (std::size_t k = 0; k < n_particles; ++k) {
     std::vector<std::pair<std::int64_t, std::size_t>> mine;  // (partner id, 2 slot + side)
     for (std::size_t s = 0; s < w.c.size(); ++s) {
       if (static_cast<std::size_t>(w.c.a[s]) == k) mine.push_back({w.p.id[w.c.b[s]], 2 * s});
@@ -74,40 +77,45 @@ std::vector<double> oracle(const Network& w) {
 }
 
 // The gathered F and T, and the gather's max |T|² (it picks the small-angle path of the drift).
-std::vector<double> gathered(GatherIndex& index, Network& w, double* t2max = nullptr) {
-  const std::size_t kN = w.kN;
-  index.sync(w.c, kN);
-  const double t2 = index.gather(w.p, w.out, Domain());
+std::vector<double> gathered(GatherIndex& index, Network& w, const Domain& dom, double* t2max = nullptr) {
+  const std::size_t n_particles = w.n_particles;
+  index.sync(w.c, n_particles);
+  const double t2 = index.gather(w.p, w.out, dom);
   if (t2max) *t2max = t2;
-  std::vector<double> ft(6 * kN);
-  for (std::size_t k = 0; k < kN; ++k) {
+  std::vector<double> ft(6 * n_particles);
+  for (std::size_t k = 0; k < n_particles; ++k) {
     ft[6 * k + 0] = w.p.fx[k]; ft[6 * k + 1] = w.p.fy[k]; ft[6 * k + 2] = w.p.fz[k];
     ft[6 * k + 3] = w.p.tx[k]; ft[6 * k + 4] = w.p.ty[k]; ft[6 * k + 5] = w.p.tz[k];
   }
   return ft;
 }
 
-// Random creations and removals on n particles, the followed index checked every 10 of them.
-void follow_and_check(std::size_t n) {
+// Random creations and removals on n particles, the followed index checked every 10 of them,
+// the gather on `threads` threads (parallel from 16 particles).
+void follow_and_check(std::size_t n, int threads) {
   CAPTURE(n);
+  CAPTURE(threads);
+  const int threads_before = omp_get_max_threads();
+  omp_set_num_threads(threads);
+  const Domain dom(PeriodicBox{1.0, 1e-5, 1.0}, 1.0, 16);
   Network w(n);
-  const std::size_t kN = w.kN;
+  const std::size_t n_particles = w.n_particles;
   GatherIndex followed;
   std::size_t checks = 0, max_row = 0;
   for (int round = 0; round < 300; ++round) {
     for (int op = 0; op < 10; ++op) {
       // Mostly creations early on, so some particles collect more contacts than a row holds.
       if (w.c.size() < 10 || w.rng() % 100 < (round < 100 ? 80u : 52u))
-        w.connect(static_cast<std::int32_t>(w.rng() % (round < 50 ? 6 : kN)), static_cast<std::int32_t>(w.rng() % kN));
+        w.connect(static_cast<std::int32_t>(w.rng() % (round < 50 ? 6 : n_particles)), static_cast<std::int32_t>(w.rng() % n_particles));
       else
         w.disconnect(w.rng() % w.c.size());
     }
     w.fill_outputs();
     const auto expect = oracle(w);
     double t2max = -1;
-    CHECK(gathered(followed, w, &t2max) == expect);
+    CHECK(gathered(followed, w, dom, &t2max) == expect);
     double t2_expect = 0;
-    for (std::size_t k = 0; k < kN; ++k)
+    for (std::size_t k = 0; k < n_particles; ++k)
       t2_expect = std::max(t2_expect, expect[6 * k + 3] * expect[6 * k + 3] + expect[6 * k + 4] * expect[6 * k + 4] +
                                           expect[6 * k + 5] * expect[6 * k + 5]);
     CHECK(t2max == doctest::Approx(t2_expect).epsilon(1e-15));  // a bound: the rounding of |T|² may differ
@@ -116,9 +124,9 @@ void follow_and_check(std::size_t n) {
     GatherIndex fresh;
     Network same = w;
     same.c = copy;
-    CHECK(gathered(fresh, same) == expect);
+    CHECK(gathered(fresh, same, dom) == expect);
     ++checks;
-    std::vector<std::size_t> row(kN, 0);
+    std::vector<std::size_t> row(n_particles, 0);
     for (std::size_t s = 0; s < w.c.size(); ++s) { ++row[w.c.a[s]]; ++row[w.c.b[s]]; }
     max_row = std::max(max_row, *std::max_element(row.begin(), row.end()));
   }
@@ -126,11 +134,13 @@ void follow_and_check(std::size_t n) {
                     << ", rebuilds of the followed index " << followed.rebuilds());
   CHECK(max_row > 8);                  // rows had to grow
   CHECK(followed.rebuilds() < 10);     // the log was followed, not rebuilt every round
+  omp_set_num_threads(threads_before);
 }
 
 }  // namespace
 
 TEST_CASE("gather index: followed through 3000 creations and removals, bitwise equal to the oracle and to a rebuild") {
-  follow_and_check(40);
-  follow_and_check(43);
+  follow_and_check(40, 1);
+  follow_and_check(43, 1);
+  follow_and_check(2 * 256 + 13, 2);
 }

@@ -16,7 +16,7 @@
 
 #include "contact_kernel_lanes.hpp"
 #include "engine/contact_force_pass.hpp"
-#include "engine/particle_arrays.hpp"
+#include "engine/particle_fields.hpp"
 #include "model/material.hpp"
 
 using namespace dustdem;
@@ -262,7 +262,7 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
 
 TEST_CASE("particle lanes: every field of every lane is the indexed particle's, bit for bit") {
   // The contact pass and the contact detection read both ends' state through these loads
-  // (engine/particle_arrays.hpp's particle_fields and the lanes' load_particles and
+  // (engine/particle_fields.hpp's particle_fields and the lanes' load_particles and
   // load_positions). Every field filled with its own values; indices in no order, with repeats.
   std::mt19937_64 rng(11);
   std::uniform_real_distribution<double> u(-1, 1);

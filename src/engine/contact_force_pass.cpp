@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "contact_kernel_lanes.hpp"
-#include "engine/particle_arrays.hpp"
+#include "engine/particle_fields.hpp"
 
 namespace dustdem {
 
@@ -132,7 +132,7 @@ namespace {
 // scalar kernel — and a contact's result does not depend on its slot (the slot order differs
 // between runs that differ only in storage or rebuild schedule, or, later, in MPI ranks).
 //
-// The longest function of the engine (125 lines), kept whole on purpose: the vector
+// The longest function of the engine, kept whole on purpose: the vector
 // loop needs its 25 restrict pointers declared in its own scope (reached through a capture or
 // a struct they lose the no-alias promise: 8-10 % slower, measured in session 4). The 13
 // particle arrays it only reads, by index, come in a lanes::ParticleFields.
@@ -310,7 +310,7 @@ std::int64_t partner_of(std::uint64_t key, int side) {  // key = (min id) << 32 
 std::int32_t entry_of(std::int64_t s, int side) { return static_cast<std::int32_t>(2 * s + side); }
 constexpr std::size_t kMaxSlots = (std::numeric_limits<std::int32_t>::max() - 1) / 2;
 
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
 // GatherIndex::gather_range for particles [begin, begin + 8m), 8 at a time; returns where the
 // scalar loop takes over. Lane i sums row i's entries in their order (entry j in round j,
 // masked off once j reaches the row's count), so the sums are the scalar loop's bit for bit;
@@ -324,6 +324,8 @@ std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32
                           const double* const (&torque)[2][3], double* __restrict pfx, double* __restrict pfy,
                           double* __restrict pfz, double* __restrict ptx, double* __restrict pty, double* __restrict ptz,
                           std::int64_t begin, std::int64_t end, double& t2max) {
+  // Row offsets in 32 bits: capacity is the most contacts of one particle (rounded up to a
+  // power of two), far below 2^28.
   const __m256i row_offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(static_cast<int>(capacity)));
   __m512i base[2][3];  // the torque arrays' addresses, per end and component
   for (int side = 0; side < 2; ++side)
@@ -357,7 +359,9 @@ std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32
     }
     _mm512_storeu_pd(pfx + k, f_x); _mm512_storeu_pd(pfy + k, f_y); _mm512_storeu_pd(pfz + k, f_z);
     _mm512_storeu_pd(ptx + k, t_x); _mm512_storeu_pd(pty + k, t_y); _mm512_storeu_pd(ptz + k, t_z);
-    t2 = _mm512_max_pd(t2, _mm512_fmadd_pd(t_z, t_z, _mm512_fmadd_pd(t_y, t_y, _mm512_mul_pd(t_x, t_x))));
+    // As std::max(t2max, v) below: a NaN v leaves the maximum as it was (MAXPD returns its
+    // second operand when either is NaN).
+    t2 = _mm512_max_pd(_mm512_fmadd_pd(t_z, t_z, _mm512_fmadd_pd(t_y, t_y, _mm512_mul_pd(t_x, t_x))), t2);
   }
   alignas(64) double lane_max[8];
   _mm512_store_pd(lane_max, t2);
@@ -460,7 +464,7 @@ double GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int6
   double* __restrict pty = p.ty.data();
   double* __restrict ptz = p.tz.data();
   std::int64_t k = begin;
-#if defined(__AVX512F__)
+#if defined(__AVX512F__) && defined(__AVX512VL__)
   k = gather_lanes(count, entries, capacity, fx, fy, fz, torque, pfx, pfy, pfz, ptx, pty, ptz, begin, end, t2max);
 #endif
   for (; k < end; ++k) {

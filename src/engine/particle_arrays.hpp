@@ -2,9 +2,7 @@
 // The restrict-qualified local pointers of the particle loops, declared once. GCC vectorizes a
 // loop over SoA arrays only if it knows the arrays do not alias; it honours __restrict on
 // local pointers but not on the members of a struct of pointers (measured in session 1), so
-// this is a macro that declares locals. Unused ones are [[maybe_unused]]. Below it, the same
-// arrays as the contact lanes read them.
-#include "simd_lanes.hpp"
+// this is a macro that declares locals. Unused ones are [[maybe_unused]].
 #include "state/particles.hpp"
 
 // NOLINTBEGIN(cppcoreguidelines-macro-usage)
@@ -29,13 +27,3 @@
   [[maybe_unused]] const double* __restrict ty = (p).ty.data();    \
   [[maybe_unused]] const double* __restrict tz = (p).tz.data()
 // NOLINTEND(cppcoreguidelines-macro-usage)
-
-namespace dustdem {
-
-// The arrays the contact lanes read, by particle index (the contact pass, the contact detection).
-inline lanes::ParticleFields particle_fields(const Particles& p) {
-  return {p.x.data(),  p.y.data(),  p.z.data(),  p.vx.data(), p.vy.data(), p.vz.data(), p.wx.data(),
-          p.wy.data(), p.wz.data(), p.qw.data(), p.qx.data(), p.qy.data(), p.qz.data()};
-}
-
-}  // namespace dustdem

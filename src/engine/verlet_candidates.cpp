@@ -4,9 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 
-#include "engine/particle_arrays.hpp"
+#include "engine/particle_fields.hpp"
 #include "simd_lanes.hpp"
 
 namespace dustdem {
