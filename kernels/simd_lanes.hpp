@@ -29,9 +29,11 @@ using Doubles = stdx::native_simd<double>;
 template <class V>
 using IndicesFor = stdx::rebind_simd_t<std::int32_t, V>;
 
-// V of base[index[i]], lane by lane: the compiler emits scalar loads and inserts, measured
-// faster on this machine (AMD EPYC, AVX-512) than one vgatherdpd: contact forces 19 vs
-// 23 ns per particle-step on the 2^14 start of compression (bench/RESULTS.md, session 5).
+// V of base[index[i]], lane by lane: the compiler emits scalar loads and inserts. Now the y(x)
+// table's lookups in builds without AVX-512 (with it they load interleaved intervals). For
+// the particle loads of the contact pass this was measured faster than vgatherdpd on the AMD
+// VM (19 vs 23 ns per particle-step, bench/RESULTS.md, session 5) but slower on the Intel VM,
+// where load_lanes below now gathers (session 16).
 template <class V>
 [[gnu::always_inline]] inline V gather(const double* __restrict base, const IndicesFor<V>& index) {
   return V([&](auto i) { return base[index[i]]; });

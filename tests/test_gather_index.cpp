@@ -99,14 +99,13 @@ void follow_and_check(std::size_t n, int threads) {
   omp_set_num_threads(threads);
   const Domain dom(PeriodicBox{1.0, 1e-5, 1.0}, 1.0, 16);
   Network w(n);
-  const std::size_t n_particles = w.n_particles;
   GatherIndex followed;
   std::size_t checks = 0, max_row = 0;
   for (int round = 0; round < 300; ++round) {
     for (int op = 0; op < 10; ++op) {
       // Mostly creations early on, so some particles collect more contacts than a row holds.
       if (w.c.size() < 10 || w.rng() % 100 < (round < 100 ? 80u : 52u))
-        w.connect(static_cast<std::int32_t>(w.rng() % (round < 50 ? 6 : n_particles)), static_cast<std::int32_t>(w.rng() % n_particles));
+        w.connect(static_cast<std::int32_t>(w.rng() % (round < 50 ? 6 : n)), static_cast<std::int32_t>(w.rng() % n));
       else
         w.disconnect(w.rng() % w.c.size());
     }
@@ -115,7 +114,7 @@ void follow_and_check(std::size_t n, int threads) {
     double t2max = -1;
     CHECK(gathered(followed, w, dom, &t2max) == expect);
     double t2_expect = 0;
-    for (std::size_t k = 0; k < n_particles; ++k)
+    for (std::size_t k = 0; k < n; ++k)
       t2_expect = std::max(t2_expect, expect[6 * k + 3] * expect[6 * k + 3] + expect[6 * k + 4] * expect[6 * k + 4] +
                                           expect[6 * k + 5] * expect[6 * k + 5]);
     CHECK(t2max == doctest::Approx(t2_expect).epsilon(1e-15));  // a bound: the rounding of |T|² may differ
@@ -126,7 +125,7 @@ void follow_and_check(std::size_t n, int threads) {
     same.c = copy;
     CHECK(gathered(fresh, same, dom) == expect);
     ++checks;
-    std::vector<std::size_t> row(n_particles, 0);
+    std::vector<std::size_t> row(n, 0);
     for (std::size_t s = 0; s < w.c.size(); ++s) { ++row[w.c.a[s]]; ++row[w.c.b[s]]; }
     max_row = std::max(max_row, *std::max_element(row.begin(), row.end()));
   }
