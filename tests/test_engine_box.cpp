@@ -154,6 +154,46 @@ TEST_CASE("1 thread vs 2 threads: bitwise identical after 1e4 steps of a compres
   CHECK(one.contacts().size() > 1023);  // the compression has made new contacts
 }
 
+// The contact records (d, x, F_jkr, F_damp) kept only when asked for: the steps between are
+// the same bit for bit, a record asked for is the one an every-step run has, and a stale one is
+// never handed out (contact_x, contact_records and export_state throw instead).
+TEST_CASE("contact records on request: the same bits as every step, and never stale") {
+  Simulation every = compressing_aggregate(-1);
+  Simulation asked = compressing_aggregate(-1);
+  asked.keep_contact_records_on_request();
+  const auto same_records = [&] {
+    const auto a = every.contact_records(), b = asked.contact_records();
+    bool same = a.size() == b.size() && !a.empty();
+    for (std::size_t k = 0; same && k < a.size(); ++k)
+      same = a[k].id_a == b[k].id_a && a[k].id_b == b[k].id_b && a[k].x == b[k].x && a[k].F_jkr == b[k].F_jkr &&
+             a[k].F_damp == b[k].F_damp && a[k].d == b[k].d;
+    return same;
+  };
+  CHECK(same_records());  // the first forces (a refresh) keep them
+  for (int k = 0; k < 3000; ++k) {
+    const double phi_next = asked.filling_factor_after_next_step();
+    every.step();
+    asked.step();
+    REQUIRE(asked.filling_factor() == phi_next);  // exactly: the run loop plans its outputs by it
+  }
+  CHECK(bitwise_equal(every.particles(), asked.particles()));
+  CHECK(every.dissipation().total() == asked.dissipation().total());
+  CHECK_FALSE(asked.contact_records_current());
+  CHECK_THROWS_WITH_AS(asked.contact_records(), doctest::Contains("contact records of this step were not kept"), std::logic_error);
+  CHECK_THROWS_AS(asked.contact_x(), std::logic_error);
+  CHECK_THROWS_WITH_AS(asked.export_state(), doctest::Contains("export_state at step 3000"), std::logic_error);
+  asked.record_contacts_in_next_step();
+  every.step();
+  asked.step();
+  CHECK(asked.contact_records_current());
+  CHECK(same_records());
+  CHECK(every.contact_x() == asked.contact_x());
+  const EngineState a = every.export_state(), b = asked.export_state();
+  for (const auto& f : kSlotOutputFields) CHECK((a.slot_outputs.*f.member) == (b.slot_outputs.*f.member));
+  asked.step();  // one step, asked for once
+  CHECK_THROWS_AS(asked.contact_records(), std::logic_error);
+}
+
 // What differs between two runs of the same physics that differ only in storage order, in
 // the contacts' slot order and in when the neighbour list is rebuilt — as MPI ranks will —
 // must not change a bit: each contact goes through the same kernel path wherever its slot

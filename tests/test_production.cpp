@@ -1,11 +1,14 @@
 // Production runs: time series, snapshots, checkpoint-restart (issue: production runs).
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "aggregate/aggregate.hpp"
@@ -149,6 +152,52 @@ TEST_CASE("2M steps straight == M steps, stop, resume for M more: identical rows
   CHECK(back.initial_bonds == "touching");
   CHECK(back.snapshot_phi == split.snapshot_phi);
   CHECK(back.n == 256);
+}
+
+// The run loop keeps the contact records only in the steps an output follows (the engine's
+// on-request mode). A stop by signal is the one it cannot foresee: it takes one step more, so
+// the checkpoint it writes holds that step's records, bit for bit those of a run that ends there.
+TEST_CASE("a run stopped by a signal: its checkpoint is the step it stopped at, with that step's contact records") {
+  const auto dir = test_dir("signal_records");
+  const std::string agg = make_aggregate(dir, 256, 5);
+  RunConfig stopped = small_run(agg, dir + "/stopped");
+  stopped.max_steps = 2000000;  // the signal ends it long before
+  // Raised once the loop has written its first row (its handlers are in place by then); not at
+  // all if the run has ended without one (the handlers are gone then: it would kill the test).
+  const std::string series = dir + "/stopped/timeseries.csv";
+  std::jthread signaller([&series](std::stop_token ended) {
+    for (int k = 0; k < 6000 && !ended.stop_requested(); ++k) {
+      std::ifstream in(series);
+      std::string header, row;
+      if (std::getline(in, header) && std::getline(in, row)) {
+        std::raise(SIGUSR1);
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  });
+  const auto a = [&] {
+    try {
+      const RunOutcome r = start_run(stopped, false);
+      signaller.request_stop();
+      return r;
+    } catch (...) {
+      signaller.request_stop();
+      throw;
+    }
+  }();
+  REQUIRE(a.interrupted);
+  REQUIRE(a.steps > 0);
+  const std::string log = slurp(dir + "/stopped/run.log");
+  CHECK(log.find("stopped by signal " + std::to_string(SIGUSR1) + " at step " + std::to_string(a.steps) + " ") != std::string::npos);
+  RunConfig ends = small_run(agg, dir + "/ends");
+  ends.max_steps = a.steps;
+  CHECK(start_run(ends, false).steps == a.steps);
+  const auto ca = read_checkpoint(dir + "/stopped/checkpoints/ckpt_" + std::to_string(a.steps) + ".h5");
+  const auto cb = read_checkpoint(dir + "/ends/checkpoints/ckpt_" + std::to_string(a.steps) + ".h5");
+  CHECK(same_state_by_id(ca.engine, cb.engine));
+  REQUIRE(ca.engine.contacts.size() == cb.engine.contacts.size());
+  for (const auto& f : kSlotOutputFields) CHECK((ca.engine.slot_outputs.*f.member) == (cb.engine.slot_outputs.*f.member));
 }
 
 TEST_CASE("resume with another Verlet skin continues bit for bit, by particle id (the skin is speed only)") {

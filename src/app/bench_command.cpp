@@ -72,6 +72,7 @@ void add_bench_command(CLI::App& app) {
     if (o->threads > 0) omp_set_num_threads(o->threads);
     const Communicator& comm = Communicator::world();
     Simulation sim = make_workload(*o);
+    sim.keep_contact_records_on_request();  // as a production run steps (no output reads them here)
     if (comm.distributed()) sim.decompose(comm);  // under mpirun: bricks, ghosts, migration
     sim.run(200);
     sim.timers().reset();

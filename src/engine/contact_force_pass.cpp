@@ -138,7 +138,7 @@ namespace {
 // particle arrays it only reads, by index, come in a lanes::ParticleFields.
 ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                      double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                     std::int64_t live, std::int32_t owned) {
+                                     std::int64_t live, std::int32_t owned, bool keep_records) {
   const std::size_t nc = c.size();
   out.resize(nc);
   const StepLaws laws(law, static_cast<std::int64_t>(std::min(first_new, nc)));
@@ -156,7 +156,7 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     const ContactLaw settled = laws.settled;
     const std::int64_t split = laws.split, n_live = live, n_slots = static_cast<std::int64_t>(nc);
     const std::int32_t own = owned;
-    const bool all_own = static_cast<std::size_t>(owned) >= p.size();
+    const bool all_own = static_cast<std::size_t>(owned) >= p.size(), records = keep_records;
     const Domain::ImageRule image = dom.image_rule();
     const std::int32_t* __restrict ca = c.a.data();
     const std::int32_t* __restrict cb = c.b.data();
@@ -197,7 +197,8 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
       // and prefetching them cost more than it saved (0.89 at phi = 0.3 on 2 threads, session 16).
       if (g + 3 * kLanes <= n_slots) {
         prefetch_for_write(g + 2 * kLanes, bax, bay, baz, bbx, bby, bbz, phi, npx, npy, npz, ofx, ofy, ofz, otax, otay, otaz, otbx, otby,
-                           otbz, od, ox, ofn, ofd);
+                           otbz);
+        if (records) prefetch_for_write(g + 2 * kLanes, od, ox, ofn, ofd);
       }
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(fields, ca + g), pb = lanes::load_particles<V>(fields, cb + g);
       // MODEL §6.4 minimum image and relative velocity.
@@ -214,10 +215,12 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
         keep = keep && alive;
         rare = rare && alive;
       }
-      lanes::store(od + g, o.d, keep);
-      lanes::store(ox + g, o.x, keep);
-      lanes::store(ofn + g, o.F_jkr, keep);
-      lanes::store(ofd + g, o.F_damp, keep);
+      if (records) {
+        lanes::store(od + g, o.d, keep);
+        lanes::store(ox + g, o.x, keep);
+        lanes::store(ofn + g, o.F_jkr, keep);
+        lanes::store(ofd + g, o.F_damp, keep);
+      }
       lanes::store3(ofx + g, ofy + g, ofz + g, o.force_a, keep);
       lanes::store3(otax + g, otay + g, otaz + g, o.torque_a, keep);
       lanes::store3(otbx + g, otby + g, otbz + g, o.torque_b, keep);
@@ -277,10 +280,11 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
 }  // namespace
 
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
-                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init, std::int32_t owned) {
+                                double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init, std::int32_t owned,
+                                bool keep_records) {
   const auto nc = static_cast<std::int64_t>(c.size());
   if (nc >= kLanes || nc == 0)
-    return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, nc, owned);
+    return evaluate_contact_lanes(law, p, c, dom, Ldot, damping_dt, first_new, out, init, nc, owned, keep_records);
   // Fewer contacts than lanes: through the lanes on a copy padded with repeats of slot 0.
   ContactMap padded;
   padded.a = c.a;
@@ -292,7 +296,7 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     for (const auto& f : kContactFields) (padded.*f.member).push_back((c.*f.member)[0]);
   }
   SlotOutputs padded_out;
-  const ForcePassSums s = evaluate_contact_lanes(law, p, padded, dom, Ldot, damping_dt, first_new, padded_out, init, nc, owned);
+  const ForcePassSums s = evaluate_contact_lanes(law, p, padded, dom, Ldot, damping_dt, first_new, padded_out, init, nc, owned, true);
   out.resize(static_cast<std::size_t>(nc));
   for (std::int64_t k = 0; k < nc; ++k) {
     for (const auto& f : kContactFields) (c.*f.member)[k] = (padded.*f.member)[k];

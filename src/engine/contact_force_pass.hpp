@@ -31,9 +31,13 @@ struct ForcePassSums {
 // lanes it flags, and the tail of the last block, through the scalar kernel.
 // Under a domain decomposition only the contacts whose end a is one of the rank's own
 // particles (index < `owned`) are added to the sums; each contact is then booked once.
+// The contact records of SlotOutputs (d, x, F_jkr, F_damp) are written only with
+// `keep_records`: no step reads them, only the observers (snapshots, checkpoints), and their
+// four stores cost up to 9 % of the pass (bench/RESULTS.md, session 17). Without it they are not
+// current (the forces and torques, and every sum, are the same either way).
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
-                                std::int32_t owned = std::numeric_limits<std::int32_t>::max());
+                                std::int32_t owned = std::numeric_limits<std::int32_t>::max(), bool keep_records = true);
 
 // The same pass with every contact through the scalar kernel (kernels/contact_kernel.hpp): the
 // reference the vector pass is tested and benchmarked against.

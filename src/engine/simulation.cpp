@@ -4,13 +4,28 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
 
 #include "engine/contact_lifecycle.hpp"
 
 namespace dustdem {
 
-double Simulation::filling_factor() const {
-  return 4.0 * std::numbers::pi * mat_.r1 * mat_.r1 * mat_.r1 * static_cast<double>(total_particles()) / (3.0 * dom_.volume());
+double Simulation::filling_factor_of(double L) const {
+  return 4.0 * std::numbers::pi * mat_.r1 * mat_.r1 * mat_.r1 * static_cast<double>(total_particles()) / (3.0 * (L * L * L));
+}
+
+double Simulation::filling_factor() const { return filling_factor_of(dom_.length()); }
+
+double Simulation::filling_factor_after_next_step() const {
+  return filling_factor_of(dom_.box().length(static_cast<double>(step_ + 1) * integrator_.dt()));  // as drift() sets L
+}
+
+void Simulation::require_current_records(const char* what) const {
+  if (!records_current_)
+    throw std::logic_error(fmt::format("{} at step {}: the contact records of this step were not kept "
+                                       "(call record_contacts_in_next_step() before the step)", what, step_));
 }
 
 std::int64_t Simulation::total_particles() const { return dd_ ? total_particles_ : static_cast<std::int64_t>(p_.size()); }
@@ -77,6 +92,7 @@ Energies Simulation::energies() const {
 }
 
 std::vector<ContactRecord> Simulation::contact_records() const {
+  require_current_records("contact_records");
   if (!dd_) return dustdem::contact_records(law_, p_, c_, out_, dom_);
   Particles p;
   ContactMap c;
@@ -154,9 +170,13 @@ void Simulation::evaluate_forces(bool advance_state) {
   init.damp = lost_.damp;
   // Damping dissipates F_D²/c over the step the state advances by (none for a refresh).
   const double Ldot = dom_.box().rate(t_);
+  // A refresh keeps them always; a step only when asked to, in the on-request mode.
+  const bool keep_records = !records_on_request_ || record_next_ || !advance_state || cfg_.scalar_contact_pass;
+  if (advance_state) record_next_ = false;
   const ForcePassSums s = cfg_.scalar_contact_pass
                               ? evaluate_contacts_scalar(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init)
-                              : evaluate_contacts(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init, owned());
+                              : evaluate_contacts(law, p_, c_, dom_, Ldot, law.dt, first_new_slot_, out_, init, owned(), keep_records);
+  records_current_ = keep_records;
   sums_ = {s.virial_jkr, s.virial_damp, s.force_jkr, s.n_positive, s.force_positive};
   lost_.roll = s.roll;
   lost_.slide = s.slide;

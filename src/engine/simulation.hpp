@@ -72,7 +72,23 @@ class Simulation {
   const PeriodicBox& box() const { return dom_.box(); }
 
   // x = δ/δ0 per contact slot, from the last force evaluation.
-  const DoubleArray& contact_x() const { return out_.x; }
+  const DoubleArray& contact_x() const {
+    require_current_records("contact_x");
+    return out_.x;
+  }
+  // φ after the next step: the box at t^{n+1}, as step() will set it.
+  double filling_factor_after_next_step() const;
+
+  // The contact records (per slot d, x, F_jkr, F_damp: contact_x, contact_records, the
+  // checkpoint's slot_outputs) are kept by every force pass, unless the caller switches to
+  // keeping them on request: then only the pass of a step announced by
+  // record_contacts_in_next_step() keeps them (the step is otherwise the same bit for bit,
+  // and up to 9 % faster in its contact pass), and contact_x, contact_records and export_state
+  // throw std::logic_error after any other step: a stale record is never handed out. The
+  // production run announces each step that a snapshot, a checkpoint or the run's end follows.
+  void keep_contact_records_on_request() { records_on_request_ = true; }
+  void record_contacts_in_next_step() { record_next_ = true; }
+  bool contact_records_current() const { return records_current_; }
 
   // Under a domain decomposition these (and energies, contact_records, export_state) are
   // collective: every rank must call them at the same point; they return the whole system's.
@@ -110,6 +126,8 @@ class Simulation {
 
  private:
   void validate(const std::vector<Vec3>& positions, const std::vector<Bond>& bonds) const;
+  double filling_factor_of(double L) const;
+  void require_current_records(const char* what) const;
   void set_up_law();
   // The phases of step(), in MODEL §5 order.
   void drift();
@@ -138,6 +156,9 @@ class Simulation {
   std::int64_t step_ = 0;
   std::int64_t broken_ = 0;  // contacts that broke in the last force pass
   std::size_t first_new_slot_ = 0;  // slots ≥ this were created in this step (zero twist increment)
+  bool records_on_request_ = false;  // see keep_contact_records_on_request
+  bool record_next_ = false;         // the next step's pass keeps the contact records
+  bool records_current_ = true;      // out_'s contact records are the last pass's
   StepSums sums_;
   Dissipation lost_;
   double kinetic_ = 0, kinetic_peculiar_ = 0, flow_virial_ = 0;

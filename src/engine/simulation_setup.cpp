@@ -95,6 +95,7 @@ Simulation::Simulation(const SimulationConfig& config, EngineState st) : cfg_(co
 }
 
 EngineState Simulation::export_state() const {
+  require_current_records("export_state");  // the state's slot_outputs hold the records
   EngineState st;
   st.L0 = dom_.box().L0; st.t = t_; st.L = dom_.length(); st.L_build = candidates_.L_build();
   st.drift_bound = candidates_.drift_bound(); st.kinetic = kinetic_; st.kinetic_peculiar = kinetic_peculiar_;

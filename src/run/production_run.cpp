@@ -71,6 +71,7 @@ class Run {
       : cfg_(std::move(cfg)), sim_(std::move(sim)), csv_(std::move(csv)), kinetic_csv_(std::move(kinetic_csv)), averager_(cfg_.block_steps(), cfg_.sample_every),
         next_snapshot_(next_snapshot) {
     if (partial) averager_.restore(*partial);
+    sim_.keep_contact_records_on_request();  // asked for below, before each step an output follows
   }
 
   RunOutcome loop() {
@@ -81,13 +82,17 @@ class Run {
     const double phi0 = sim_.filling_factor();
     RunOutcome out;
     sim_.timers().reset();
+    std::int64_t checkpointed = -1;  // the step of the loop's last checkpoint
     while (sim_.filling_factor() < cfg_.phi_stop) {
       if (cfg_.max_steps > 0 && sim_.step_count() >= cfg_.max_steps) { out.step_limit = true; break; }
       const auto now = std::chrono::steady_clock::now();
       const bool ckpt_due = std::chrono::duration<double>(now - last_ckpt).count() >= 60.0 * cfg_.checkpoint_minutes;
       const bool progress_due = std::chrono::duration<double>(now - last_progress).count() >= cfg_.progress_seconds;
       const int agreed = agree((g_stop_signal.load() != 0 ? kStop : 0) | (ckpt_due ? kCheckpoint : 0) | (progress_due ? kProgress : 0));
-      if (agreed & kStop) { out.interrupted = true; break; }
+      // A stop takes this one step more, so that the checkpoint it writes follows a step that
+      // kept its contact records, like every checkpoint and snapshot (Simulation::record_contacts_in_next_step).
+      const bool stopping = (agreed & kStop) != 0;
+      if (stopping || (agreed & kCheckpoint) || output_follows_next_step()) sim_.record_contacts_in_next_step();
       sim_.step();
       auto timer = sim_.timers().time(Phase::Observers);
       if (auto row = averager_.observe(sim_)) {
@@ -103,14 +108,22 @@ class Run {
       }
       if (milestone || (agreed & kCheckpoint)) {
         checkpoint();
+        checkpointed = sim_.step_count();
         last_ckpt = std::chrono::steady_clock::now();
       }
       if (agreed & kProgress) {
         progress(t0, first_step, phi0);
         last_progress = now;
       }
+      // Unless the stop's step also reached φ_stop or the step limit: then the run ends as they end it.
+      if (stopping && sim_.filling_factor() < cfg_.phi_stop && !(cfg_.max_steps > 0 && sim_.step_count() >= cfg_.max_steps)) {
+        out.interrupted = true;
+        break;
+      }
     }
-    checkpoint();
+    // The last state, unless the loop has just written it (a second write of the same file
+    // would only lengthen a stop that mpirun may cut short).
+    if (sim_.step_count() != checkpointed) checkpoint();
     out.finished = !out.interrupted && !out.step_limit;
     out.phi = sim_.filling_factor();
     out.steps = sim_.step_count();
@@ -139,6 +152,14 @@ class Run {
     return flags;
   }
   static bool writer() { return Communicator::world().rank() == 0; }
+
+  // After the next step: a snapshot's φ, φ_stop or the step limit (the loop's end and its checkpoint).
+  bool output_follows_next_step() const {
+    if (cfg_.max_steps > 0 && sim_.step_count() + 1 >= cfg_.max_steps) return true;
+    const double phi = sim_.filling_factor_after_next_step();
+    return phi >= cfg_.phi_stop || (next_snapshot_ < static_cast<std::int64_t>(cfg_.snapshot_phi.size()) &&
+                                    phi >= cfg_.snapshot_phi[static_cast<std::size_t>(next_snapshot_)]);
+  }
 
   void write_snapshot_now(double phi_mark) {
     const std::string path = RunDirectory(cfg_.run_dir).snapshot_path(phi_mark);
