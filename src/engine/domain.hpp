@@ -26,7 +26,6 @@ class Domain {
   const PeriodicBox& box() const { return box_; }
   double length() const { return L_; }
   void set_length(double L) { L_ = L; inv_L_ = 1.0 / L; }
-  double volume() const { return L_ * L_ * L_; }
   // Loops over fewer items run on one thread (waking threads costs more than it saves).
   bool parallel(std::int64_t items) const { return items > parallel_min_; }
   std::int64_t parallel_min() const { return parallel_min_; }

@@ -83,16 +83,18 @@ class Run {
     RunOutcome out;
     sim_.timers().reset();
     std::int64_t checkpointed = -1;  // the step of the loop's last checkpoint
+    bool stopped = false;            // a stop was agreed, and its one step more taken (below)
     while (sim_.filling_factor() < cfg_.phi_stop) {
       if (cfg_.max_steps > 0 && sim_.step_count() >= cfg_.max_steps) { out.step_limit = true; break; }
+      if (stopped) { out.interrupted = true; break; }  // after φ_stop and the step limit: they end it first
       const auto now = std::chrono::steady_clock::now();
       const bool ckpt_due = std::chrono::duration<double>(now - last_ckpt).count() >= 60.0 * cfg_.checkpoint_minutes;
       const bool progress_due = std::chrono::duration<double>(now - last_progress).count() >= cfg_.progress_seconds;
       const int agreed = agree((g_stop_signal.load() != 0 ? kStop : 0) | (ckpt_due ? kCheckpoint : 0) | (progress_due ? kProgress : 0));
       // A stop takes this one step more, so that the checkpoint it writes follows a step that
       // kept its contact records, like every checkpoint and snapshot (Simulation::record_contacts_in_next_step).
-      const bool stopping = (agreed & kStop) != 0;
-      if (stopping || (agreed & kCheckpoint) || output_follows_next_step()) sim_.record_contacts_in_next_step();
+      stopped = (agreed & kStop) != 0;
+      if (stopped || (agreed & kCheckpoint) || output_follows_next_step()) sim_.record_contacts_in_next_step();
       sim_.step();
       auto timer = sim_.timers().time(Phase::Observers);
       if (auto row = averager_.observe(sim_)) {
@@ -114,11 +116,6 @@ class Run {
       if (agreed & kProgress) {
         progress(t0, first_step, phi0);
         last_progress = now;
-      }
-      // Unless the stop's step also reached φ_stop or the step limit: then the run ends as they end it.
-      if (stopping && sim_.filling_factor() < cfg_.phi_stop && !(cfg_.max_steps > 0 && sim_.step_count() >= cfg_.max_steps)) {
-        out.interrupted = true;
-        break;
       }
     }
     // The last state, unless the loop has just written it (a second write of the same file
