@@ -2,9 +2,13 @@
 # The 2^14 runs at the paper's settings (docs/reproduction/REPRODUCTION.md, "At the paper's size"),
 # started, resumed and carried across working periods and machines.
 #
-#   bash tools/paper_runs.sh run  RUN [--threads N]   # start, or resume (restoring the carried state
+#   bash tools/paper_runs.sh run  RUN [RUN...] [--threads N]
+#                                                     # start, or resume (restoring the carried state
 #                                                     # on a machine that lacks the run), to phi = 0.3;
-#                                                     # at the end carry it, analyse, draw, copy into docs/
+#                                                     # at the end carry it, analyse, draw, copy into docs/;
+#                                                     # several RUNs: one after the other, each only once
+#                                                     # the one before has reached phi = 0.3 (a run stopped
+#                                                     # by SIGTERM ends the list there)
 #   bash tools/paper_runs.sh save RUN                 # carry RUN's state (and the binary) into the tracked folder
 #   bash tools/paper_runs.sh list                     # the runs, their settings and where each stands
 #   bash tools/paper_runs.sh figures                  # the paper's figures from every finished run together
@@ -36,7 +40,7 @@ if [ -n "${PAPER_RUNS_TEST_DIR:-}" ]; then
   n=${PAPER_RUNS_TEST_N:-64} phi_stop=${PAPER_RUNS_TEST_PHI_STOP:-0.03}
 fi
 
-usage() { echo "usage: $0 run RUN [--threads N] | save RUN | list | figures   (RUN: $(echo "$runs_table" | awk 'NF {printf "%s ", $1}'))" >&2; exit 2; }
+usage() { echo "usage: $0 run RUN [RUN...] [--threads N] | save RUN | list | figures   (RUN: $(echo "$runs_table" | awk 'NF {printf "%s ", $1}'))" >&2; exit 2; }
 die() { echo "$0: $*" >&2; exit 1; }
 settings() {  # settings RUN: "material cv kn"; empty for an unknown run
   echo "$runs_table" | awk -v r="$1" '$1 == r {print $2, $3, $4}'
@@ -84,33 +88,10 @@ save() {  # save RUN: the run's state, and the binary if the carried one differs
   cp -p "$work/bin/COMMIT" "$carry/bin/COMMIT"
 }
 
-[ $# -ge 1 ] || usage
-cmd=$1; shift
-case $cmd in
-  list)
-    [ $# -eq 0 ] || usage
-    status_bin=$work/bin/dustdem
-    [ -x "$status_bin" ] || status_bin=$root/build/dustdem
-    echo "$runs_table" | while read -r name material cv kn; do
-      [ -n "$name" ] || continue
-      where=""
-      [ -f "$work/$name/config.json" ] && where="$(first_line "$status_bin" status "$work/$name" || true)"
-      [ -f "$carry/$name/config.json" ] && where="${where:+$where; }carried: checkpoint step $(newest_step "$carry/$name")"
-      [ -n "$where" ] || where="not started"
-      printf '%-13s %-5s C_v %-5s k_n %-5s %s\n' "$name" "$material" "$cv" "$kn" "$where"
-    done ;;
-  save)
-    [ $# -eq 1 ] || usage
-    [ -n "$(settings "$1")" ] || { echo "$0: unknown run '$1'" >&2; usage; }
-    [ -x "$work/bin/dustdem" ] || die "$work/bin/dustdem: missing: nothing to carry"
-    save "$1" ;;
-  run)
-    [ $# -ge 1 ] || usage
-    name=$1; shift
-    threads=$(nproc)
-    while [ $# -gt 0 ]; do
-      case $1 in --threads) [ $# -ge 2 ] || usage; threads=$2; shift 2 ;; *) usage ;; esac
-    done
+# run_one RUN THREADS: start or resume RUN to phi_stop; once it is there carry it, analyse, draw
+# and copy the figures and CSVs into docs/. Sets $dustdem. Leaves the shell in $work.
+run_one() {
+  local name=$1 threads=$2 row material cv kn state agg
     row=$(settings "$name")
     [ -n "$row" ] || { echo "$0: unknown run '$name'" >&2; usage; }
     read -r material cv kn <<< "$row"
@@ -141,7 +122,46 @@ case $cmd in
       cp "$name"/figures/* "$name"/timeseries.csv "$name"/kinetic_pressure.csv "$name"/config.json "$docs/$name/"
       cp "$name"/analysis/*.csv "$docs/$name/analysis/"
       echo "$0: $name finished: figures and CSVs in $docs/$name; commit them with $carry/$name"
-    fi ;;
+    fi
+}
+
+[ $# -ge 1 ] || usage
+cmd=$1; shift
+case $cmd in
+  list)
+    [ $# -eq 0 ] || usage
+    status_bin=$work/bin/dustdem
+    [ -x "$status_bin" ] || status_bin=$root/build/dustdem
+    echo "$runs_table" | while read -r name material cv kn; do
+      [ -n "$name" ] || continue
+      where=""
+      [ -f "$work/$name/config.json" ] && where="$(first_line "$status_bin" status "$work/$name" || true)"
+      [ -f "$carry/$name/config.json" ] && where="${where:+$where; }carried: checkpoint step $(newest_step "$carry/$name")"
+      [ -n "$where" ] || where="not started"
+      printf '%-13s %-5s C_v %-5s k_n %-5s %s\n' "$name" "$material" "$cv" "$kn" "$where"
+    done ;;
+  save)
+    [ $# -eq 1 ] || usage
+    [ -n "$(settings "$1")" ] || { echo "$0: unknown run '$1'" >&2; usage; }
+    [ -x "$work/bin/dustdem" ] || die "$work/bin/dustdem: missing: nothing to carry"
+    save "$1" ;;
+  run)
+    names=() threads=$(nproc)
+    while [ $# -gt 0 ]; do
+      case $1 in
+        --threads) [ $# -ge 2 ] || usage; threads=$2; shift 2 ;;
+        -*) usage ;;
+        *) [ -n "$(settings "$1")" ] || { echo "$0: unknown run '$1'" >&2; usage; }; names+=("$1"); shift ;;
+      esac
+    done
+    [ ${#names[@]} -ge 1 ] || usage
+    for i in "${!names[@]}"; do
+      run_one "${names[$i]}" "$threads"
+      if [[ $(first_line "$dustdem" status "${names[$i]}") != *": finished"* ]] && [ $((i + 1)) -lt ${#names[@]} ]; then
+        echo "$0: ${names[$i]} stopped before phi = $phi_stop: not started: ${names[*]:$((i + 1))}"
+        break
+      fi
+    done ;;
   figures)  # the paper's figures from every finished run on one set of plots, the fiducial run first
     [ $# -eq 0 ] || usage
     dustdem=$(binary)
