@@ -10,7 +10,8 @@
 #      carry; on a machine with only the carry, restores the finished run, analyses it and draws
 #      the paper's figures from it into docs/figures;
 #   5. several runs in one command: a finished one is left as it is and the next one is started
-#      and finished; a run stopped by SIGTERM ends the list (the runs after it are not started).
+#      and finished; a run stopped by SIGTERM ends the list (the runs after it are not started);
+#      so does a SIGTERM to the script itself, though the run under way then goes on to its end.
 #   bash tests/test_paper_runs.sh DUSTDEM_BINARY PAPER_RUNS_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$(realpath "$1") tool=$(realpath "$2") scratch=$3
@@ -71,9 +72,13 @@ mkdir -p runs/glass/checkpoints && mv ckpt_100.h5 runs/glass/checkpoints/
 bash "$tool" list > list.out 2>&1 || fail "list exited $?: $(cat list.out)"
 [ "$(grep -c "C_v" list.out)" -eq 4 ] || fail "list: $(cat list.out)"
 grep -q "^ice-fiducial .*not started" list.out || fail "list, ice-fiducial: $(cat list.out)"
-for bad in "run" "run glass nope" "run nope" "run glass --threads" "run glass --bad" "save nope" "figures glass" "frobnicate"; do
+for bad in "run" "run glass nope" "run glass glass" "run glass --threads x" "run glass --threads 0" "run nope" "run glass --threads" "run glass --bad" "save nope" "figures glass" "frobnicate"; do
   rc=0; bash "$tool" $bad > bad.out 2>&1 || rc=$?
   [ "$rc" -eq 2 ] || fail "'$bad': exit $rc, not 2: $(cat bad.out)"
+done
+for bad in run save; do  # an empty name matches no run (nor the blank lines of the table)
+  rc=0; bash "$tool" $bad "" > bad.out 2>&1 || rc=$?
+  [ "$rc" -eq 2 ] || fail "'$bad \"\"': exit $rc, not 2: $(cat bad.out)"
 done
 
 # 5a. Several runs in one command: glass (finished; restored from the carry, not resumed), then
@@ -83,21 +88,38 @@ bash "$tool" run glass ice-cv3e-7 --threads 1 > run5.out 2>&1 || fail "run 5 exi
 [ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "run 5 resumed the finished glass again"
 grep -q "ice-cv3e-7 finished" run5.out && [ -s docs/ice-cv3e-7/pressure.csv ] || fail "run 5 did not finish ice-cv3e-7: $(tail -3 run5.out)"
 # 5b. A run stopped by SIGTERM (dustdem checkpoints and exits 0) ends the list there.
+# compress_pid RUN: the pid of this test's dustdem compress of RUN once it has its SIGTERM handler
+# (bit 15 of SigCgt), waiting up to 2 minutes; empty if there is none.
+compress_pid() {
+  local pid caught
+  for _ in $(seq 1200); do
+    pid=$(pgrep -f "^$PAPER_RUNS_TEST_DIR/runs/bin/dustdem compress .*-o $1" || true)
+    caught=$(awk '/^SigCgt/ {print $2}' "/proc/${pid:-none}/status" 2>/dev/null || true)
+    [ -n "$caught" ] && [ $((0x$caught & 0x4000)) -ne 0 ] && { echo "$pid"; return; }
+    sleep 0.1
+  done
+}
 bash "$tool" run ice-fiducial ice-cv1e-7 --threads 1 > run6.out 2>&1 &
 wrapper=$!
-pid=""
-for _ in $(seq 1200); do  # until the run's dustdem has its SIGTERM handler (bit 15 of SigCgt)
-  pid=$(pgrep -f "^$PAPER_RUNS_TEST_DIR/runs/bin/dustdem compress .*-o ice-fiducial" || true)
-  caught=$(awk '/^SigCgt/ {print $2}' "/proc/${pid:-none}/status" 2>/dev/null || true)
-  [ -n "$caught" ] && [ $((0x$caught & 0x4000)) -ne 0 ] && break
-  sleep 0.1
-done
-[ -n "$pid" ] && kill -TERM "$pid" || fail "run 6: no dustdem compress of ice-fiducial to stop"
+pid=$(compress_pid ice-fiducial)
+[ -n "$pid" ] && kill -TERM "$pid" || { fail "run 6: no dustdem compress of ice-fiducial to stop"; kill -TERM "$wrapper"; pkill -TERM -f "^$PAPER_RUNS_TEST_DIR/runs/bin/dustdem" || true; }
 rc=0; wait "$wrapper" || rc=$?
 [ "$rc" -eq 0 ] || fail "run 6 exited $rc: $(tail -3 run6.out)"
 grep -q "ice-fiducial stopped before phi = 0.03: not started: ice-cv1e-7" run6.out || fail "run 6: $(tail -3 run6.out)"
 [ ! -e runs/ice-cv1e-7 ] || fail "run 6 started ice-cv1e-7 after ice-fiducial was stopped"
 ls runs/ice-fiducial/checkpoints/ckpt_*.h5 > /dev/null 2>&1 || fail "run 6: the stopped ice-fiducial left no checkpoint"
+
+# 5c. A SIGTERM to the script alone: ice-cv3e-7 (started afresh) runs on to its end, ice-cv1e-7 is
+# not started.
+rm -rf runs/ice-cv3e-7 docs/carry/ice-cv3e-7 docs/ice-cv3e-7
+bash "$tool" run ice-cv3e-7 ice-cv1e-7 --threads 1 > run7.out 2>&1 &
+wrapper=$!
+[ -n "$(compress_pid ice-cv3e-7)" ] && kill -TERM "$wrapper" || fail "run 7: no dustdem compress of ice-cv3e-7"
+rc=0; wait "$wrapper" || rc=$?
+[ "$rc" -eq 0 ] || fail "run 7 exited $rc: $(tail -3 run7.out)"
+grep -q "ice-cv3e-7 finished" run7.out || fail "run 7: ice-cv3e-7 did not run on to its end: $(tail -3 run7.out)"
+grep -q "signalled during ice-cv3e-7: not started: ice-cv1e-7" run7.out || fail "run 7: $(tail -3 run7.out)"
+[ ! -e runs/ice-cv1e-7 ] || fail "run 7 started ice-cv1e-7 after the script was signalled"
 
 [ "$failures" -eq 0 ] && echo "test_paper_runs: all checks passed"
 exit $((failures > 0))

@@ -8,7 +8,8 @@
 #                                                     # at the end carry it, analyse, draw, copy into docs/;
 #                                                     # several RUNs: one after the other, each only once
 #                                                     # the one before has reached phi = 0.3 (a run stopped
-#                                                     # by SIGTERM ends the list there)
+#                                                     # by SIGTERM, or a SIGTERM to this script, ends the
+#                                                     # list there)
 #   bash tools/paper_runs.sh save RUN                 # carry RUN's state (and the binary) into the tracked folder
 #   bash tools/paper_runs.sh list                     # the runs, their settings and where each stands
 #   bash tools/paper_runs.sh figures                  # the paper's figures from every finished run together
@@ -43,7 +44,7 @@ fi
 usage() { echo "usage: $0 run RUN [RUN...] [--threads N] | save RUN | list | figures   (RUN: $(echo "$runs_table" | awk 'NF {printf "%s ", $1}'))" >&2; exit 2; }
 die() { echo "$0: $*" >&2; exit 1; }
 settings() {  # settings RUN: "material cv kn"; empty for an unknown run
-  echo "$runs_table" | awk -v r="$1" '$1 == r {print $2, $3, $4}'
+  echo "$runs_table" | awk -v r="$1" 'NF && $1 == r {print $2, $3, $4}'
 }
 newest_step() { bash "$root/tools/carry_run.sh" step "$1"; }  # one definition, in carry_run.sh
 first_line() { local text; text=$("$@") || return $?; echo "${text%%$'\n'*}"; }  # no pipe: no SIGPIPE
@@ -149,15 +150,28 @@ case $cmd in
     names=() threads=$(nproc)
     while [ $# -gt 0 ]; do
       case $1 in
-        --threads) [ $# -ge 2 ] || usage; threads=$2; shift 2 ;;
+        --threads) [ $# -ge 2 ] && [[ $2 =~ ^[1-9][0-9]*$ ]] || usage; threads=$2; shift 2 ;;
         -*) usage ;;
-        *) [ -n "$(settings "$1")" ] || { echo "$0: unknown run '$1'" >&2; usage; }; names+=("$1"); shift ;;
+        *) [ -n "$(settings "$1")" ] || { echo "$0: unknown run '$1'" >&2; usage; }
+           [[ " ${names[*]:-} " != *" $1 "* ]] || { echo "$0: run '$1' given twice" >&2; usage; }
+           names+=("$1"); shift ;;
       esac
     done
     [ ${#names[@]} -ge 1 ] || usage
+    # A SIGTERM or SIGINT to this script (pkill -TERM -f "paper_runs.sh run") starts no later run.
+    # The run under way goes on until its dustdem ends: signal that too to stop it now (a Ctrl-C
+    # reaches both). Without this, a stop that lands between two runs, or a stop step that reaches
+    # phi_stop, would let the next run start unattended.
+    stopped=""
+    trap 'stopped=yes' TERM INT
     for i in "${!names[@]}"; do
       run_one "${names[$i]}" "$threads"
-      if [[ $(first_line "$dustdem" status "${names[$i]}") != *": finished"* ]] && [ $((i + 1)) -lt ${#names[@]} ]; then
+      [ $((i + 1)) -lt ${#names[@]} ] || break
+      state=$(first_line "$dustdem" status "${names[$i]}")
+      if [ -n "$stopped" ]; then
+        echo "$0: signalled during ${names[$i]}: not started: ${names[*]:$((i + 1))}"
+        break
+      elif [[ $state != *": finished"* ]]; then
         echo "$0: ${names[$i]} stopped before phi = $phi_stop: not started: ${names[*]:$((i + 1))}"
         break
       fi
