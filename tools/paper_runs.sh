@@ -93,37 +93,37 @@ save() {  # save RUN: the run's state, and the binary if the carried one differs
 # and copy the figures and CSVs into docs/. Sets $dustdem. Leaves the shell in $work.
 run_one() {
   local name=$1 threads=$2 row material cv kn state agg
-    row=$(settings "$name")
-    [ -n "$row" ] || { echo "$0: unknown run '$name'" >&2; usage; }
-    read -r material cv kn <<< "$row"
-    dustdem=$(binary)
-    mkdir -p "$work" && cd "$work"
-    if [ -f "$carry/$name/config.json" ] && [ ! -e "$name" ]; then
-      bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
-    fi
-    refuse_stale "$name"
-    if [ -e "$name" ] && [ ! -f "$name/config.json" ]; then
-      die "$work/$name exists but holds no run (no config.json): move it away"
-    fi
-    if [ -f "$name/config.json" ]; then
-      state=$(first_line "$dustdem" status "$name")
-      [[ $state == *": finished"* ]] || nice -n 10 "$dustdem" resume "$name" --threads "$threads"
-    else
-      agg=agg_${material}_${n}_seed1.h5
-      [ -f "$agg" ] || "$dustdem" aggregate --n "$n" --seed 1 --material "$material" -o "$agg"
-      nice -n 10 "$dustdem" compress "$agg" -o "$name" --material "$material" --cv "$cv" --kn "$kn" --phi-stop "$phi_stop" \
-        --checkpoint-minutes 10 --threads "$threads"
-    fi
+  row=$(settings "$name")
+  [ -n "$row" ] || { echo "$0: unknown run '$name'" >&2; usage; }
+  read -r material cv kn <<< "$row"
+  dustdem=$(binary)
+  mkdir -p "$work" && cd "$work"
+  if [ -f "$carry/$name/config.json" ] && [ ! -e "$name" ]; then
+    bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
+  fi
+  refuse_stale "$name"
+  if [ -e "$name" ] && [ ! -f "$name/config.json" ]; then
+    die "$work/$name exists but holds no run (no config.json): move it away"
+  fi
+  if [ -f "$name/config.json" ]; then
     state=$(first_line "$dustdem" status "$name")
-    if [[ $state == *": finished"* ]]; then
-      save "$name"
-      "$dustdem" analyze "$name"
-      /usr/bin/python3 "$root/tools/figures.py" "$name" -o "$name/figures"
-      mkdir -p "$docs/$name/analysis"
-      cp "$name"/figures/* "$name"/timeseries.csv "$name"/kinetic_pressure.csv "$name"/config.json "$docs/$name/"
-      cp "$name"/analysis/*.csv "$docs/$name/analysis/"
-      echo "$0: $name finished: figures and CSVs in $docs/$name; commit them with $carry/$name"
-    fi
+    [[ $state == *": finished"* ]] || nice -n 10 "$dustdem" resume "$name" --threads "$threads"
+  else
+    agg=agg_${material}_${n}_seed1.h5
+    [ -f "$agg" ] || "$dustdem" aggregate --n "$n" --seed 1 --material "$material" -o "$agg"
+    nice -n 10 "$dustdem" compress "$agg" -o "$name" --material "$material" --cv "$cv" --kn "$kn" --phi-stop "$phi_stop" \
+      --checkpoint-minutes 10 --threads "$threads"
+  fi
+  state=$(first_line "$dustdem" status "$name")
+  if [[ $state == *": finished"* ]]; then
+    save "$name"
+    "$dustdem" analyze "$name"
+    /usr/bin/python3 "$root/tools/figures.py" "$name" -o "$name/figures"
+    mkdir -p "$docs/$name/analysis"
+    cp "$name"/figures/* "$name"/timeseries.csv "$name"/kinetic_pressure.csv "$name"/config.json "$docs/$name/"
+    cp "$name"/analysis/*.csv "$docs/$name/analysis/"
+    echo "$0: $name finished: figures and CSVs in $docs/$name; commit them with $carry/$name"
+  fi
 }
 
 [ $# -ge 1 ] || usage
