@@ -90,9 +90,10 @@ save() {  # save RUN: the run's state, and the binary if the carried one differs
 }
 
 # run_one RUN THREADS: start or resume RUN to phi_stop; once it is there carry it, analyse, draw
-# and copy the figures and CSVs into docs/. Sets $dustdem. Leaves the shell in $work.
+# and copy the figures and CSVs into docs/. Sets $dustdem and $state (the first line of RUN's
+# dustdem status after the run). Leaves the shell in $work.
 run_one() {
-  local name=$1 threads=$2 row material cv kn state agg
+  local name=$1 threads=$2 row material cv kn agg
   row=$(settings "$name")
   [ -n "$row" ] || { echo "$0: unknown run '$name'" >&2; usage; }
   read -r material cv kn <<< "$row"
@@ -167,7 +168,6 @@ case $cmd in
     for i in "${!names[@]}"; do
       run_one "${names[$i]}" "$threads"
       [ $((i + 1)) -lt ${#names[@]} ] || break
-      state=$(first_line "$dustdem" status "${names[$i]}")
       if [ -n "$stopped" ]; then
         echo "$0: signalled during ${names[$i]}: not started: ${names[*]:$((i + 1))}"
         break
