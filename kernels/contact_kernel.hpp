@@ -26,13 +26,12 @@ struct ContactInput {
   Vec3 r;          // x_a − x_b − s L (minimum image) [m]
   Vec3 v;          // v_a − v_b − s L̇ [m/s]
   Vec3 w_a, w_b;   // angular velocities (half step) [rad/s]
-  Quat q_a, q_b;   // orientations (body -> lab)
 };
 
-struct ContactState {   // updated in place
-  Vec3 body_a, body_b;  // body-frame pointers
-  double phi;           // twisting angle
-  Vec3 n_prev;          // previous normal
+struct ContactState {         // updated in place
+  Vec3 pointer_a, pointer_b;  // lab-frame contact pointers n_a, n_b (MODEL §4.1)
+  double phi;                 // twisting angle
+  Vec3 n_prev;                // previous normal
 };
 
 struct ContactOutput {
@@ -61,15 +60,12 @@ template <class NormalLaw>
   // MODEL §4.3 twisting, with ω^{n+1/2} and the mid-step normal.
   st.phi += tangential::twist_increment(in.w_a, in.w_b, st.n_prev, n_c, law.dt);
   st.n_prev = n_c;
-  Vec3 n_a = rotate_vector(in.q_a, st.body_a), n_b = rotate_vector(in.q_b, st.body_b);
-  if (law.inelastic && tangential::beyond_limits(law.springs, n_c, n_a, n_b, st.phi)) {
-    out.lost = tangential::apply_inelastic_limits(law.springs, n_c, n_a, n_b, st.phi);
-    if (out.lost.pointers_moved) {  // MODEL §4.5 step 4: back to the body frame
-      st.body_a = rotate_vector_inverse(in.q_a, n_a);
-      st.body_b = rotate_vector_inverse(in.q_b, n_b);
-    }
-  }
-  const auto ft = tangential::spring_forces(law.springs, n_c, d, n_a, n_b, st.phi);
+  // MODEL §4.1: the pointers turn with their particles (no turn in a step of Δt = 0).
+  st.pointer_a = turn_pointer(st.pointer_a, in.w_a, law.dt);
+  st.pointer_b = turn_pointer(st.pointer_b, in.w_b, law.dt);
+  if (law.inelastic && tangential::beyond_limits(law.springs, n_c, st.pointer_a, st.pointer_b, st.phi))
+    out.lost = tangential::apply_inelastic_limits(law.springs, n_c, st.pointer_a, st.pointer_b, st.phi);
+  const auto ft = tangential::spring_forces(law.springs, n_c, d, st.pointer_a, st.pointer_b, st.phi);
   out.force_a = (out.F_jkr + out.F_damp) * n_c + ft.force_i;
   out.torque_a = ft.torque_i;
   out.torque_b = ft.torque_j;

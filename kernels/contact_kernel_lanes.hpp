@@ -18,13 +18,12 @@ struct LaneInput {
   Vec3Lanes<V> r;          // x_a − x_b − s L (minimum image) [m]
   Vec3Lanes<V> v;          // v_a − v_b − s L̇ [m/s]
   Vec3Lanes<V> w_a, w_b;   // angular velocities (half step) [rad/s]
-  QuatLanes<V> q_a, q_b;   // orientations (body -> lab)
-  V dt;                    // the twist's Δt: 0 for a contact made in this step (MODEL §4.3)
+  V dt;                    // the step's Δt: 0 for a contact made in this step (MODEL §4.1, §4.3)
 };
 
 template <class V>
 struct LaneState {         // advanced in registers; stored by the caller for unflagged lanes
-  Vec3Lanes<V> body_a, body_b;
+  Vec3Lanes<V> pointer_a, pointer_b;  // lab-frame contact pointers (MODEL §4.1)
   V phi;
   Vec3Lanes<V> n_prev;
 };
@@ -34,7 +33,7 @@ struct LaneOutput {
   Vec3Lanes<V> force_a, torque_a, torque_b;
   V d, x, F_jkr, F_damp;
   V roll = 0, slide = 0, twist = 0;  // energy removed by the MODEL §4.5 limits [J]
-  typename V::mask_type moved;       // lanes whose body pointers were corrected (store them)
+  typename V::mask_type moved;       // lanes whose pointers the MODEL §4.5 limits moved
   typename V::mask_type scalar;      // lanes to redo with the scalar kernel
 };
 
@@ -139,8 +138,11 @@ template <class V>
   const V d = stdx::sqrt(dot(in.r, in.r));
   out.d = d;
   out.x = (law.normal.two_r1 - d) * law.normal.inv_delta0;  // JkrNormalLaw::compression
+  // MODEL §4.1 the pointers' turn, from the half-angle series: a lane whose particle turns by
+  // 0.2 rad or more in the step (never in a compression) takes the scalar kernel's sin and cos.
+  const V h2_a = 0.25 * dot(in.w_a, in.w_a) * in.dt * in.dt, h2_b = 0.25 * dot(in.w_b, in.w_b) * in.dt * in.dt;
   // MODEL §2 breaking and the table's range; the negated compare also catches NaN.
-  out.scalar = !(out.x >= jkr::x_break && out.x <= table.x_max());
+  out.scalar = !(out.x >= jkr::x_break && out.x <= table.x_max() && h2_a < kSmallHalfAngle2 && h2_b < kSmallHalfAngle2);
   V x_in_table = out.x;
   stdx::where(out.scalar, x_in_table) = 0.0;  // flagged lanes: any in-range value, discarded
   const Vec3Lanes<V> n_c = (1.0 / d) * in.r;
@@ -151,7 +153,10 @@ template <class V>
   const Vec3Lanes<V> mid = st.n_prev + n_c;
   st.phi = st.phi + in.dt * dot(in.w_a - in.w_b, (1.0 / stdx::sqrt(dot(mid, mid))) * mid);
   st.n_prev = n_c;
-  Vec3Lanes<V> n_a = rotate_vector(in.q_a, st.body_a), n_b = rotate_vector(in.q_b, st.body_b);
+  st.pointer_a = turn_pointer(st.pointer_a, in.w_a, in.dt, h2_a);
+  st.pointer_b = turn_pointer(st.pointer_b, in.w_b, in.dt, h2_b);
+  Vec3Lanes<V>& n_a = st.pointer_a;
+  Vec3Lanes<V>& n_b = st.pointer_b;
   out.moved = typename V::mask_type(false);
   if (law.inelastic) {  // MODEL §4.5, tangential::beyond_limits, then the corrections
     const Vec3Lanes<V> dn = n_a - n_b;
@@ -159,13 +164,7 @@ template <class V>
     const Vec3Lanes<V> xi = p.R * (n_a + n_b);
     const typename V::mask_type beyond = !out.scalar && (dot(zeta, zeta) > p.zeta_crit * p.zeta_crit ||
                                                          dot(xi, xi) > p.xi_crit * p.xi_crit || stdx::abs(st.phi) > p.phi_crit);
-    if (stdx::any_of(beyond)) {
-      apply_inelastic_limits_lanes(p, beyond, n_c, n_a, n_b, st.phi, out);
-      // MODEL §4.5 step 4: the corrected pointers back to the body frame.
-      const QuatLanes<V> qa_inv{in.q_a.w, -in.q_a.x, -in.q_a.y, -in.q_a.z}, qb_inv{in.q_b.w, -in.q_b.x, -in.q_b.y, -in.q_b.z};
-      where3(out.moved, st.body_a, rotate_vector(qa_inv, n_a));
-      where3(out.moved, st.body_b, rotate_vector(qb_inv, n_b));
-    }
+    if (stdx::any_of(beyond)) apply_inelastic_limits_lanes(p, beyond, n_c, n_a, n_b, st.phi, out);
   }
   // MODEL §4.4 spring forces and torques (tangential::spring_forces).
   const Vec3Lanes<V> dn = n_a - n_b;

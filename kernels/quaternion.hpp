@@ -20,29 +20,44 @@ inline Quat normalized(Quat q) {
   return {q.w * s, q.x * s, q.y * s, q.z * s};
 }
 
-// Rotation by a small angle (half-angle² h2 = ¼|ω|²dt² < 1e-2, i.e. |ω|dt < 0.2 rad: every
-// step of a compression, even for rattling particles): sin and cos from their series, exact
-// to double precision there (first omitted terms x¹⁰/10! < 3e-17 and x¹⁰/11! < 3e-18 at
-// x = 0.1), and the renormalization as one Newton step for 1/|q| (|q| − 1 is round-off).
-// Branch-free, so particle loops vectorize.
+// The half-angle series of one step's rotation, x = |ω|dt/2 and h2 = x² < 1e-2 (|ω|dt < 0.2
+// rad): cos x and sin x / x, exact to double precision there (first omitted terms x¹⁰/10! <
+// 3e-17 and x¹⁰/11! < 3e-18 at x = 0.1). Templates, so the contact lanes (T = a vector of
+// doubles) evaluate the very operations the scalar code does. The coefficients multiply by
+// reciprocals rounded once at compile time: divisions cost the vector loops their divider.
+inline constexpr double kSmallHalfAngle2 = 1e-2;
+template <class T>
+[[gnu::always_inline]] inline T half_angle_cos(const T& h2) {
+  return 1.0 - h2 * 0.5 * (1.0 - h2 * (1.0 / 12) * (1.0 - h2 * (1.0 / 30) * (1.0 - h2 * (1.0 / 56))));
+}
+template <class T>
+[[gnu::always_inline]] inline T half_angle_sinc(const T& h2) {
+  return 1.0 - h2 * (1.0 / 6) * (1.0 - h2 * (1.0 / 20) * (1.0 - h2 * (1.0 / 42) * (1.0 - h2 * (1.0 / 72))));
+}
+
+// Rotation by a small angle (h2 = ¼|ω|²dt² < 1e-2, every step of a compression, even for
+// rattling particles) from the series above, and the renormalization as one Newton step for
+// 1/|q| (|q| − 1 is round-off). Branch-free, so particle loops vectorize.
 [[gnu::always_inline]] inline Quat rotate_small(Quat q, Vec3 omega, double dt) {
   const double h2 = 0.25 * dot(omega, omega) * dt * dt;
-  const double c = 1.0 - h2 / 2.0 * (1.0 - h2 / 12.0 * (1.0 - h2 / 30.0 * (1.0 - h2 / 56.0)));
-  const double s_over_w = 0.5 * dt * (1.0 - h2 / 6.0 * (1.0 - h2 / 20.0 * (1.0 - h2 / 42.0 * (1.0 - h2 / 72.0))));
+  const double c = half_angle_cos(h2), s_over_w = 0.5 * dt * half_angle_sinc(h2);
   const Quat r = multiply({c, omega.x * s_over_w, omega.y * s_over_w, omega.z * s_over_w}, q);
   const double f = 1.5 - 0.5 * (r.w * r.w + r.x * r.x + r.y * r.y + r.z * r.z);
   return {r.w * f, r.x * f, r.y * f, r.z * f};
 }
 
-inline bool is_small_rotation(double omega2, double dt) { return 0.25 * omega2 * dt * dt < 1e-2; }
+inline bool is_small_rotation(double omega2, double dt) { return 0.25 * omega2 * dt * dt < kSmallHalfAngle2; }
 
-// MODEL §4.2: rotate q by the lab angular velocity ω over dt (exact axis-angle step).
-inline Quat rotate_by(Quat q, Vec3 omega, double dt) {
-  const double w2 = dot(omega, omega);
-  if (is_small_rotation(w2, dt)) return rotate_small(q, omega, dt);
-  const double wn = std::sqrt(w2), half = 0.5 * wn * dt;
+// The step's rotation Δq = (cos(θ/2), k sin(θ/2)), θ = |ω|dt, from sin and cos (any angle).
+inline Quat exact_step_rotation(Vec3 omega, double dt) {
+  const double wn = std::sqrt(dot(omega, omega)), half = 0.5 * wn * dt;
   const double s = std::sin(half) / wn;
-  return normalized(multiply({std::cos(half), omega.x * s, omega.y * s, omega.z * s}, q));
+  return {std::cos(half), omega.x * s, omega.y * s, omega.z * s};
+}
+// MODEL §4.2: rotate q by the lab angular velocity ω over dt (the series for small angles).
+inline Quat rotate_by(Quat q, Vec3 omega, double dt) {
+  if (is_small_rotation(dot(omega, omega), dt)) return rotate_small(q, omega, dt);
+  return normalized(multiply(exact_step_rotation(omega, dt), q));
 }
 
 // R(q) v for a unit quaternion, without forming the matrix: t = 2 q⃗ × v, v' = v + w t + q⃗ × t.
@@ -53,6 +68,24 @@ inline Quat rotate_by(Quat q, Vec3 omega, double dt) {
 }
 // R(q)ᵀ v = R(q*) v.
 [[gnu::always_inline]] constexpr Vec3 rotate_vector_inverse(Quat q, Vec3 v) { return rotate_vector({q.w, -q.x, -q.y, -q.z}, v); }
+
+// MODEL §4.1: a lab-frame contact pointer n turned with its particle through one step, by the
+// step's rotation Δq = (cos(θ/2), k sin(θ/2)) of §4.2, the very rotation the particle's q
+// takes (the series for h2 < 1e-2, sin and cos past it), then renormalized by one Newton step
+// for 1/|n| so that |n| − 1 stays round-off over 10⁸ steps. dt = 0 leaves the direction as it
+// is (a contact made in this step, a refresh). lanes::turn_pointer repeats these operations.
+inline Vec3 turn_pointer(Vec3 n, Vec3 omega, double dt) {
+  const double h2 = 0.25 * dot(omega, omega) * dt * dt;
+  Quat r;
+  if (h2 < kSmallHalfAngle2) {
+    const double s_over_w = 0.5 * dt * half_angle_sinc(h2);
+    r = {half_angle_cos(h2), omega.x * s_over_w, omega.y * s_over_w, omega.z * s_over_w};
+  } else {
+    r = exact_step_rotation(omega, dt);
+  }
+  const Vec3 m = rotate_vector(r, n);
+  return (1.5 - 0.5 * dot(m, m)) * m;
+}
 
 // MODEL §4.2 rotation matrix of q = (w, x, y, z).
 constexpr Mat3 rotation_matrix(Quat q) {

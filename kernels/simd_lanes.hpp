@@ -5,6 +5,8 @@
 // (contact_kernel.hpp) stays the reference it is tested against (tests/test_simd_kernel.cpp).
 #include <cstdint>
 #include <type_traits>
+
+#include "quaternion.hpp"
 // GCC 12 warns "may be used uninitialized" inside its own AVX-512 intrinsics (the undefined
 // pass-through register of the unmasked forms, GCC bug 105593, fixed in GCC 13): silenced for
 // these system headers only.
@@ -107,6 +109,15 @@ template <class V>
   return v + q.w * t + cross(u, t);
 }
 
+// quaternion.hpp's turn_pointer for lanes whose h2 = ¼|ω|²dt² (given) is below
+// kSmallHalfAngle2; the caller sends the others through the scalar kernel.
+template <class V>
+[[gnu::always_inline]] inline Vec3Lanes<V> turn_pointer(const Vec3Lanes<V>& n, const Vec3Lanes<V>& w, const V& dt, const V& h2) {
+  const V s_over_w = 0.5 * dt * half_angle_sinc(h2);
+  const Vec3Lanes<V> m = rotate_vector(QuatLanes<V>{half_angle_cos(h2), w.x * s_over_w, w.y * s_over_w, w.z * s_over_w}, n);
+  return (1.5 - 0.5 * dot(m, m)) * m;
+}
+
 // Loads and stores of W consecutive slots.
 template <class V>
 [[gnu::always_inline]] inline V load(const double* p) { return V(p, stdx::element_aligned); }
@@ -124,21 +135,20 @@ template <class V>
 }
 
 // The particle arrays a contact reads (the SoA state of state/particles.hpp): position,
-// velocity, angular velocity, orientation.
+// velocity, angular velocity. Not the orientation: the pointers live in the lab frame.
 struct ParticleFields {
-  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz, *qw, *qx, *qy, *qz;
+  const double *x, *y, *z, *vx, *vy, *vz, *wx, *wy, *wz;
 };
 
 template <class V>
 struct ParticleLanes {
   Vec3Lanes<V> x, v, w;
-  QuatLanes<V> q;
 };
 
 // a[index[0..W)]: with AVX-512 one `vgatherdpd`, otherwise lane by lane. The lanes read the
 // SoA arrays directly: the 128-byte records packed each step that they read before cost more to
 // write than they saved (bench/RESULTS.md, session 16). Unlike the table lookups of `gather`
-// above, the 13 loads of a particle share one index vector, and here the gathers win: lane by
+// above, the 9 loads of a particle share one index vector, and here the gathers win: lane by
 // lane the step ran at 0.95× on the Intel VM (session 16).
 template <class V>
 [[gnu::always_inline]] inline V load_lanes(const double* __restrict a, const std::int32_t* __restrict index) {
@@ -153,8 +163,7 @@ template <class V>
 template <class V>
 [[gnu::always_inline]] inline ParticleLanes<V> load_particles(const ParticleFields& f, const std::int32_t* __restrict index) {
   const auto field = [&](const double* a) { return load_lanes<V>(a, index); };
-  return {{field(f.x), field(f.y), field(f.z)}, {field(f.vx), field(f.vy), field(f.vz)},
-          {field(f.wx), field(f.wy), field(f.wz)}, {field(f.qw), field(f.qx), field(f.qy), field(f.qz)}};
+  return {{field(f.x), field(f.y), field(f.z)}, {field(f.vx), field(f.vy), field(f.vz)}, {field(f.wx), field(f.wy), field(f.wz)}};
 }
 
 // The positions alone of the particles index[0..W) (the contact detection's loads).

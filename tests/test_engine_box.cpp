@@ -104,7 +104,7 @@ TEST_CASE("boundary crossing: converted velocity, contacts and springs untouched
   for (int k = 0; k < 5000 && !crossed; ++k) {
     const Vec3 before = velocity(s, 1);
     const double phi_before = s.contacts().phi[0];
-    const double bx_before = s.contacts().bbx[0];
+    const double bx_before = s.contacts().pbx[0];
     s.step();
     if (position(s, 1).x < 0) {  // re-entered at the −x face
       crossed = true;
@@ -112,7 +112,7 @@ TEST_CASE("boundary crossing: converted velocity, contacts and springs untouched
       CHECK(velocity(s, 1).x - before.x == doctest::Approx(-s.box_rate()).epsilon(1e-3));
       CHECK(s.contacts().size() == 1);
       CHECK(s.contacts().phi[0] == phi_before);
-      CHECK(s.contacts().bbx[0] == doctest::Approx(bx_before).epsilon(1e-12));
+      CHECK(s.contacts().pbx[0] == doctest::Approx(bx_before).epsilon(1e-12));
       CHECK(s.contact_x()[0] == doctest::Approx(1.0).epsilon(1e-3));
     }
   }

@@ -5,7 +5,9 @@
 
 #include <hdf5.h>
 
+#include <cmath>
 #include <cstdio>
+#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -14,6 +16,7 @@
 #include "aggregate/aggregate.hpp"
 #include "io/checkpoint_file.hpp"
 #include "io/timeseries_csv.hpp"
+#include "quaternion.hpp"
 #include "run/block_averager.hpp"
 #include "h5_surgery.hpp"
 #include "test_paths.hpp"
@@ -50,6 +53,7 @@ struct RawFile {
     surgery::reseal(path);
   }
   void remove(const char* name) const { H5Ldelete(id, name, H5P_DEFAULT); }
+  void rename(const std::string& from, const std::string& to) const { H5Lmove(id, from.c_str(), id, to.c_str(), H5P_DEFAULT, H5P_DEFAULT); }
   void add(const char* name) const {
     const hsize_t dims[1] = {1};
     const double v = 0;
@@ -119,6 +123,57 @@ TEST_CASE("checkpoint: a missing or an unexpected dataset is an error naming it"
     f.add("slot_outputs/F_jkr");  // one row instead of one per contact
   }
   CHECK_THROWS_WITH(read_checkpoint(dir + "/short.h5"), doctest::Contains("'slot_outputs/F_jkr' has 1 rows"));
+}
+
+TEST_CASE("checkpoint schema 3 (body-frame pointers) is read, its pointers turned into the lab frame") {
+  // Schema 3 stored b = R(q)ᵀ n under contacts/body_*. Such a file is made here from a schema-4
+  // one: the lab pointers replaced by their body-frame forms under random orientations, the
+  // datasets renamed, the schema set to 3 (the checksum covers values, not names).
+  const auto dir = test_dir("records_schema3");
+  CheckpointData d = small_checkpoint();
+  Particles& p = d.engine.particles;
+  ContactMap& c = d.engine.contacts;
+  REQUIRE(c.size() > 10);
+  std::mt19937_64 rng(5);
+  std::normal_distribution<double> g;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    const Quat q = normalized(Quat{g(rng), g(rng), g(rng), g(rng)});
+    p.qw[k] = q.w; p.qx[k] = q.x; p.qy[k] = q.y; p.qz[k] = q.z;
+  }
+  CheckpointData body = d;
+  for (std::size_t s = 0; s < c.size(); ++s) {
+    const auto end = [&](std::int32_t i, DoubleArray& x, DoubleArray& y, DoubleArray& z) {
+      const Vec3 b = rotate_vector_inverse({p.qw[i], p.qx[i], p.qy[i], p.qz[i]}, {x[s], y[s], z[s]});
+      x[s] = b.x; y[s] = b.y; z[s] = b.z;
+    };
+    ContactMap& bc = body.engine.contacts;
+    end(c.a[s], bc.pax, bc.pay, bc.paz);
+    end(c.b[s], bc.pbx, bc.pby, bc.pbz);
+  }
+  const std::string old = dir + "/schema3.h5";
+  write_checkpoint(old, body);
+  {
+    RawFile f(old);
+    for (const char* v : {"ax", "ay", "az", "bx", "by", "bz"})
+      f.rename(std::string("contacts/pointer_") + v, std::string("contacts/body_") + v);
+  }
+  surgery::set_int_attribute(old, "schema_version", 3);
+  const CheckpointData r = read_checkpoint(old);
+  const ContactMap& rc = r.engine.contacts;
+  REQUIRE(rc.size() == c.size());
+  double worst = 0;
+  for (const auto f : {&ContactMap::pax, &ContactMap::pay, &ContactMap::paz, &ContactMap::pbx, &ContactMap::pby, &ContactMap::pbz})
+    for (std::size_t s = 0; s < c.size(); ++s) worst = std::max(worst, std::fabs((rc.*f)[s] - (c.*f)[s]));
+  CHECK(worst < 4e-15);  // a rotation there and back: a few ulps (unturned, the gap is ~1)
+  CHECK(rc.phi == c.phi);
+  CHECK(r.engine.particles.qw == p.qw);
+  // Schema 3 with schema 4's names, and schema 4 with schema 3's: each a missing dataset.
+  const std::string mixed = dir + "/mixed.h5";
+  write_checkpoint(mixed, d);
+  surgery::set_int_attribute(mixed, "schema_version", 3);
+  CHECK_THROWS_WITH(read_checkpoint(mixed), doctest::Contains("missing dataset 'contacts/body_ax'"));
+  surgery::set_int_attribute(old, "schema_version", 4);
+  CHECK_THROWS_WITH(read_checkpoint(old), doctest::Contains("missing dataset 'contacts/pointer_ax'"));
 }
 
 TEST_CASE("field tables: names are unique within each record") {

@@ -1,7 +1,7 @@
 // The vector contact kernel (kernels/contact_kernel_lanes.hpp) and the vector pass against the
 // scalar reference (kernels/contact_kernel.hpp, evaluate_contacts_scalar), on random contacts of
 // every kind: ordinary, past the sliding, rolling and twisting limits, just above x_break,
-// breaking, past the y(x) table, made in this step, across the periodic boundary.
+// breaking, past the y(x) table, turning by 0.2 rad or more in the step, made in this step, across the periodic boundary.
 // Agreement: ≤ 1e-12 relative per value, with a floor of 1e-12 of the largest magnitude of that
 // quantity in the set (a component that cancels to ~0 cannot be compared relatively).
 #include <doctest/doctest.h>
@@ -23,7 +23,7 @@ using namespace dustdem;
 
 namespace {
 
-enum class Kind { Ordinary, Sliding, Rolling, Twisting, NearBreak, Breaking, PastTable, Count };
+enum class Kind { Ordinary, Sliding, Rolling, Twisting, NearBreak, Breaking, PastTable, FastSpin, Count };
 
 struct Setup {
   Material mat = Material::from(Material::preset("ice"));
@@ -47,12 +47,7 @@ Vec3 perpendicular(std::mt19937_64& rng, Vec3 n) {
   const Vec3 u = random_unit(rng);
   return normalized(u - dot(u, n) * n);
 }
-Quat random_rotation(std::mt19937_64& rng) {
-  std::normal_distribution<double> g;
-  return normalized(Quat{g(rng), g(rng), g(rng), g(rng)});
-}
-
-// One contact of the given kind: the pair vector, velocities, orientations and spring state.
+// One contact of the given kind: the pair vector, velocities and spring state.
 struct RandomContact {
   ContactInput in;
   ContactState st;
@@ -72,8 +67,9 @@ RandomContact make_contact(const Setup& s, Kind kind, std::mt19937_64& rng) {
   c.in.v = Vec3{u(rng), u(rng), u(rng)} * v_scale;
   c.in.w_a = Vec3{u(rng), u(rng), u(rng)} * w_scale;
   c.in.w_b = Vec3{u(rng), u(rng), u(rng)} * w_scale;
-  c.in.q_a = random_rotation(rng);
-  c.in.q_b = random_rotation(rng);
+  // A particle that turns by 0.2-0.5 rad in the step: the lanes leave it to the scalar
+  // kernel's sin and cos (turn_pointer past its series).
+  if (kind == Kind::FastSpin) c.in.w_a = ((0.2 + 0.3 * pos(rng)) / s.law.dt) * random_unit(rng);
   // Lab pointers n_a = −n_c + e_a, n_b = n_c + e_b: e_a = −e_b slides, e_a = e_b rolls.
   const Vec3 t = perpendicular(rng, n_c);
   double slide = 0.3 * pos(rng) * p.zeta_crit / (2 * p.r1), roll = 0.3 * pos(rng) * p.xi_crit / (2 * p.R);
@@ -81,8 +77,8 @@ RandomContact make_contact(const Setup& s, Kind kind, std::mt19937_64& rng) {
   if (kind == Kind::Rolling) roll = (1.2 + pos(rng)) * p.xi_crit / (2 * p.R);
   const Vec3 t2 = perpendicular(rng, n_c);
   const Vec3 n_a = normalized(-1.0 * n_c + slide * t + roll * t2), n_b = normalized(n_c - slide * t + roll * t2);
-  c.st.body_a = rotate_vector_inverse(c.in.q_a, n_a);
-  c.st.body_b = rotate_vector_inverse(c.in.q_b, n_b);
+  c.st.pointer_a = n_a;
+  c.st.pointer_b = n_b;
   c.st.phi = (kind == Kind::Twisting ? 1.5 + 0.5 * pos(rng) : 0.5 * u(rng)) * p.phi_crit * (u(rng) < 0 ? -1 : 1);
   c.st.n_prev = normalized(n_c + 1e-3 * perpendicular(rng, n_c));
   return c;
@@ -125,15 +121,10 @@ void compare_lanes_with_scalar() {
       return lanes::Vec3Lanes<V>{lane([&](const RandomContact& c) { return f(c).x; }), lane([&](const RandomContact& c) { return f(c).y; }),
                                  lane([&](const RandomContact& c) { return f(c).z; })};
     };
-    auto quat = [&](auto f) {
-      return lanes::QuatLanes<V>{lane([&](const RandomContact& c) { return f(c).w; }), lane([&](const RandomContact& c) { return f(c).x; }),
-                                 lane([&](const RandomContact& c) { return f(c).y; }), lane([&](const RandomContact& c) { return f(c).z; })};
-    };
     const lanes::LaneInput<V> in{lane3([](const RandomContact& c) { return c.in.r; }), lane3([](const RandomContact& c) { return c.in.v; }),
                                  lane3([](const RandomContact& c) { return c.in.w_a; }), lane3([](const RandomContact& c) { return c.in.w_b; }),
-                                 quat([](const RandomContact& c) { return c.in.q_a; }), quat([](const RandomContact& c) { return c.in.q_b; }),
                                  V(s.law.dt)};
-    got_state[g] = {lane3([](const RandomContact& c) { return c.st.body_a; }), lane3([](const RandomContact& c) { return c.st.body_b; }),
+    got_state[g] = {lane3([](const RandomContact& c) { return c.st.pointer_a; }), lane3([](const RandomContact& c) { return c.st.pointer_b; }),
                     lane([](const RandomContact& c) { return c.st.phi; }), lane3([](const RandomContact& c) { return c.st.n_prev; })};
     got[g] = lanes::evaluate_contact_lanes(s.law, in, got_state[g]);
   }
@@ -146,7 +137,8 @@ void compare_lanes_with_scalar() {
     const auto& o = got[k / W];
     const auto& st = got_state[k / W];
     const auto i = static_cast<int>(k % W);
-    const bool scalar_path = ref[k].broken || ref[k].x > s.table.x_max();
+    const bool fast_spin = std::max(dot(cs[k].in.w_a, cs[k].in.w_a), dot(cs[k].in.w_b, cs[k].in.w_b)) * 0.25 * s.law.dt * s.law.dt >= kSmallHalfAngle2;
+    const bool scalar_path = ref[k].broken || ref[k].x > s.table.x_max() || fast_spin;
     INFO("contact " << k);
     REQUIRE(static_cast<bool>(o.scalar[i]) == scalar_path);  // the rare paths, and only they, are flagged
     check_close(o.d[i], ref[k].d, s.mat.r1, "d", k);
@@ -169,12 +161,12 @@ void compare_lanes_with_scalar() {
     CHECK(static_cast<bool>(o.moved[i]) == ref[k].lost.pointers_moved);
     corrected += ref[k].lost.pointers_moved || ref[k].lost.twist > 0;
     check_close(st.phi[i], ref_state[k].phi, s.law.springs.phi_crit, "phi", k);
-    check_close(st.body_a.x[i], ref_state[k].body_a.x, 1.0, "body_a x", k);
-    check_close(st.body_a.y[i], ref_state[k].body_a.y, 1.0, "body_a y", k);
-    check_close(st.body_a.z[i], ref_state[k].body_a.z, 1.0, "body_a z", k);
-    check_close(st.body_b.x[i], ref_state[k].body_b.x, 1.0, "body_b x", k);
-    check_close(st.body_b.y[i], ref_state[k].body_b.y, 1.0, "body_b y", k);
-    check_close(st.body_b.z[i], ref_state[k].body_b.z, 1.0, "body_b z", k);
+    check_close(st.pointer_a.x[i], ref_state[k].pointer_a.x, 1.0, "pointer_a x", k);
+    check_close(st.pointer_a.y[i], ref_state[k].pointer_a.y, 1.0, "pointer_a y", k);
+    check_close(st.pointer_a.z[i], ref_state[k].pointer_a.z, 1.0, "pointer_a z", k);
+    check_close(st.pointer_b.x[i], ref_state[k].pointer_b.x, 1.0, "pointer_b x", k);
+    check_close(st.pointer_b.y[i], ref_state[k].pointer_b.y, 1.0, "pointer_b y", k);
+    check_close(st.pointer_b.z[i], ref_state[k].pointer_b.z, 1.0, "pointer_b z", k);
     check_close(st.n_prev.x[i], ref_state[k].n_prev.x, 1.0, "n_prev x", k);
   }
   // The set holds every kind: flagged lanes and lanes corrected in vector form.
@@ -208,13 +200,12 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
     Vec3 xa = xb + rc.in.r;
     xa = xa - L * Vec3{std::floor(xa.x / L + 0.5), std::floor(xa.y / L + 0.5), std::floor(xa.z / L + 0.5)};
     const Vec3 va = 0.5 * rc.in.v, vb = -0.5 * rc.in.v;
-    for (const auto& [i, x, v, w, q] : {std::tuple{a, xa, va, rc.in.w_a, rc.in.q_a}, std::tuple{b, xb, vb, rc.in.w_b, rc.in.q_b}}) {
+    for (const auto& [i, x, v, w] : {std::tuple{a, xa, va, rc.in.w_a}, std::tuple{b, xb, vb, rc.in.w_b}}) {
       p.x[i] = x.x; p.y[i] = x.y; p.z[i] = x.z;
       p.vx[i] = v.x; p.vy[i] = v.y; p.vz[i] = v.z;
       p.wx[i] = w.x; p.wy[i] = w.y; p.wz[i] = w.z;
-      p.qw[i] = q.w; p.qx[i] = q.x; p.qy[i] = q.y; p.qz[i] = q.z;
     }
-    c.insert(pair_key(a, b), a, b, rc.st.body_a, rc.st.body_b, rc.st.phi, rc.st.n_prev);
+    c.insert(pair_key(a, b), a, b, rc.st.pointer_a, rc.st.pointer_b, rc.st.phi, rc.st.n_prev);
   }
   const Domain dom(PeriodicBox{L, 1e-5, s.mat.tc}, L, 2048);
   const double Ldot = -2e-5 * L / s.mat.tc;
@@ -270,7 +261,7 @@ TEST_CASE("particle lanes: every field of every lane is the indexed particle's, 
   constexpr std::size_t W = lanes::Doubles::size();
   Particles p;
   p.resize(n);
-  const std::vector<DoubleArray*> fields{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz, &p.qw, &p.qx, &p.qy, &p.qz};
+  const std::vector<DoubleArray*> fields{&p.x, &p.y, &p.z, &p.vx, &p.vy, &p.vz, &p.wx, &p.wy, &p.wz};
   for (auto* f : fields)
     for (auto& v : *f) v = u(rng);
   std::size_t wrong = 0, checked = 0;
@@ -279,8 +270,7 @@ TEST_CASE("particle lanes: every field of every lane is the indexed particle's, 
     for (auto& i : index) i = static_cast<std::int32_t>(rng() % n);
     const lanes::ParticleLanes<lanes::Doubles> got = lanes::load_particles<lanes::Doubles>(particle_fields(p), index);
     const lanes::Vec3Lanes<lanes::Doubles> x = lanes::load_positions<lanes::Doubles>(particle_fields(p), index);
-    const lanes::Doubles loaded[] = {got.x.x, got.x.y, got.x.z, got.v.x, got.v.y, got.v.z, got.w.x, got.w.y, got.w.z,
-                                     got.q.w, got.q.x, got.q.y, got.q.z, x.x,     x.y,     x.z};
+    const lanes::Doubles loaded[] = {got.x.x, got.x.y, got.x.z, got.v.x, got.v.y, got.v.z, got.w.x, got.w.y, got.w.z, x.x, x.y, x.z};
     for (std::size_t f = 0; f < std::size(loaded); ++f)
       for (std::size_t i = 0; i < W; ++i) {
         const double want = (*fields[f % fields.size()])[static_cast<std::size_t>(index[i])], have = loaded[f][i];

@@ -15,34 +15,30 @@ using namespace dustdem;
 namespace {
 
 // Two spheres with fixed centres on the z axis (n_c = +e_z from j to i) at d = 2r1 − δ0,
-// spun with prescribed angular velocities; pointers are body-fixed (MODEL §4.1 option a).
+// spun with prescribed angular velocities; the lab-frame pointers turn with them as in the
+// engine (MODEL §4.1, turn_pointer).
 struct PrescribedPair {
   Material mat = Material::from(Material::preset("ice"));
   tangential::Params p = mat.tangential_params();
   Vec3 n_c{0, 0, 1};
   double d = 2 * mat.r1 - mat.delta0;
-  Quat q_i, q_j;
-  Vec3 b_i{0, 0, -1}, b_j{0, 0, 1};  // n_i = −n_c, n_j = +n_c at creation
+  Vec3 pointer_i{0, 0, -1}, pointer_j{0, 0, 1};  // n_i = −n_c, n_j = +n_c at creation
   double phi = 0;
   tangential::Dissipation total;
 
-  // One step: rotate, twist, apply the limits, return the spring forces.
+  // One step: turn, twist, apply the limits, return the spring forces.
   tangential::ForceTorque step(Vec3 w_i, Vec3 w_j, double dt) {
-    q_i = rotate_by(q_i, w_i, dt);
-    q_j = rotate_by(q_j, w_j, dt);
+    pointer_i = turn_pointer(pointer_i, w_i, dt);
+    pointer_j = turn_pointer(pointer_j, w_j, dt);
     phi += tangential::twist_increment(w_i, w_j, n_c, n_c, dt);
-    const Mat3 r_i = rotation_matrix(q_i), r_j = rotation_matrix(q_j);
-    Vec3 n_i = apply(r_i, b_i), n_j = apply(r_j, b_j);
-    const auto lost = tangential::apply_inelastic_limits(p, n_c, n_i, n_j, phi);
+    const auto lost = tangential::apply_inelastic_limits(p, n_c, pointer_i, pointer_j, phi);
     total.roll += lost.roll;
     total.slide += lost.slide;
     total.twist += lost.twist;
-    b_i = apply_transpose(r_i, n_i);
-    b_j = apply_transpose(r_j, n_j);
-    return tangential::spring_forces(p, n_c, d, n_i, n_j, phi);
+    return tangential::spring_forces(p, n_c, d, pointer_i, pointer_j, phi);
   }
-  Vec3 n_i() const { return apply(rotation_matrix(q_i), b_i); }
-  Vec3 n_j() const { return apply(rotation_matrix(q_j), b_j); }
+  Vec3 n_i() const { return pointer_i; }
+  Vec3 n_j() const { return pointer_j; }
 };
 
 }  // namespace
@@ -145,19 +141,18 @@ TEST_CASE("rigid co-rotation of the pair produces no spring displacement (object
   const auto p = mat.tangential_params();
   const Vec3 w{0.3 / mat.tc, -0.5 / mat.tc, 0.8 / mat.tc};  // one rigid angular velocity
   const double dt = 0.01 * mat.tc, d = 2 * mat.r1 - mat.delta0;
-  Quat q_i, q_j, q_body;
+  Quat q_body;
   const Vec3 n0 = normalized(Vec3{1, 2, 3});
-  const Vec3 b_i = -n0, b_j = n0;
+  Vec3 n_i = -n0, n_j = n0;  // lab-frame pointers, turned with the spheres (turn_pointer)
   Vec3 n_prev = n0;
   double phi = 0;
   for (int k = 0; k < 5000; ++k) {
-    q_i = rotate_by(q_i, w, dt);
-    q_j = rotate_by(q_j, w, dt);
+    n_i = turn_pointer(n_i, w, dt);
+    n_j = turn_pointer(n_j, w, dt);
     q_body = rotate_by(q_body, w, dt);  // the pair axis rotates rigidly with them
     const Vec3 n_c = apply(rotation_matrix(q_body), n0);
     phi += tangential::twist_increment(w, w, n_prev, n_c, dt);
     n_prev = n_c;
-    const Vec3 n_i = apply(rotation_matrix(q_i), b_i), n_j = apply(rotation_matrix(q_j), b_j);
     REQUIRE(norm(tangential::rolling_displacement(p, n_i, n_j)) < 1e-13 * mat.r1);
     REQUIRE(norm(tangential::sliding_displacement(p, n_i, n_j, n_c)) < 1e-13 * mat.r1);
     const auto ft = tangential::spring_forces(p, n_c, d, n_i, n_j, phi);
@@ -191,6 +186,40 @@ TEST_CASE("small-angle quaternion step equals the exact axis-angle rotation up t
     CHECK(std::fabs(a.z - b.z) < 4e-16);
   }
   CHECK_FALSE(is_small_rotation(0.21 * 0.21, 1.0));
+}
+
+TEST_CASE("a lab-frame pointer turned every step stays the body-fixed pointer R(q) b (MODEL §4.1)") {
+  // The engine keeps n in the lab frame and turns it by each step's rotation of its particle;
+  // the body-frame form keeps b fixed and rotates q. The two are the same rotations, so they
+  // agree to round-off over many steps, and n stays a unit vector. ω changes every step and one
+  // step in 50 turns by 0.2-0.4 rad (sin and cos instead of the series).
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(-1, 1);
+  const double dt = 1.0;
+  const Vec3 b = normalized(Vec3{0.2, -0.9, 0.4});
+  Quat q = normalized(Quat{0.8, -0.2, 0.1, 0.5});
+  Vec3 n = rotate_vector(q, b);
+  double worst_gap = 0, worst_norm = 0;
+  int exact_steps = 0;
+  for (int k = 0; k < 200000; ++k) {
+    const Vec3 dir = normalized(Vec3{u(rng), u(rng), u(rng)});
+    const double theta = k % 50 == 0 ? 0.2 + 0.2 * std::fabs(u(rng)) : 1e-3 * std::fabs(u(rng));
+    const Vec3 w = (theta / dt) * dir;
+    exact_steps += !is_small_rotation(dot(w, w), dt);
+    q = rotate_by(q, w, dt);
+    n = turn_pointer(n, w, dt);
+    worst_gap = std::max(worst_gap, norm(n - rotate_vector(q, b)));
+    worst_norm = std::max(worst_norm, std::fabs(norm(n) - 1.0));
+  }
+  CHECK(exact_steps == 4000);
+  CHECK(worst_gap < 1e-12);
+  CHECK(worst_norm < 1e-15);
+  // A step of Δt = 0 (a contact made in this step, a refresh) keeps the direction.
+  const Vec3 m = turn_pointer(n, Vec3{3, -1, 2}, 0.0);
+  CHECK(norm(m - n) < 1e-16);
+  // A quarter turn about z takes x to y: the sense of the rotation (dq/dt = ½ ω ⊗ q).
+  const Vec3 y = turn_pointer(Vec3{1, 0, 0}, Vec3{0, 0, std::numbers::pi / 2}, 1.0);
+  CHECK(norm(y - Vec3{0, 1, 0}) < 1e-15);
 }
 
 TEST_CASE("the pointer move leaves the pointers alone where alpha is undefined (MODEL §4.5 robustness)") {

@@ -60,7 +60,7 @@ template <class... Stream>
 }
 
 // Slot k through the scalar kernel: the reference pass, and the vector pass's path for the
-// contacts its lanes flag (breaking, past the table, not finite).
+// contacts its lanes flag (breaking, past the table, not finite, turning by 0.2 rad or more).
 void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Domain::ImageRule image, double Ldot,
                    double inv_damp, double damping_dt, std::int64_t k, SlotOutputs& out, ForcePassSums& s) {
   const std::int32_t a = c.a[k], b = c.b[k];
@@ -68,10 +68,8 @@ void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Dom
   const ContactInput in{im.r,
                         Vec3{p.vx[a] - p.vx[b], p.vy[a] - p.vy[b], p.vz[a] - p.vz[b]} - Ldot * im.shift,  // MODEL §6.4
                         {p.wx[a], p.wy[a], p.wz[a]},
-                        {p.wx[b], p.wy[b], p.wz[b]},
-                        {p.qw[a], p.qx[a], p.qy[a], p.qz[a]},
-                        {p.qw[b], p.qx[b], p.qy[b], p.qz[b]}};
-  ContactState st{{c.bax[k], c.bay[k], c.baz[k]}, {c.bbx[k], c.bby[k], c.bbz[k]}, c.phi[k], {c.npx[k], c.npy[k], c.npz[k]}};
+                        {p.wx[b], p.wy[b], p.wz[b]}};
+  ContactState st{{c.pax[k], c.pay[k], c.paz[k]}, {c.pbx[k], c.pby[k], c.pbz[k]}, c.phi[k], {c.npx[k], c.npy[k], c.npz[k]}};
   const ContactOutput o = evaluate_contact(law, in, st);
   out.d[k] = o.d;
   out.x[k] = o.x;
@@ -84,10 +82,8 @@ void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Dom
     store(out.tbx, out.tby, out.tbz, k, {});
     return;
   }
-  if (o.lost.pointers_moved) {  // rare: write the corrected pointers back
-    store(c.bax, c.bay, c.baz, k, st.body_a);
-    store(c.bbx, c.bby, c.bbz, k, st.body_b);
-  }
+  store(c.pax, c.pay, c.paz, k, st.pointer_a);
+  store(c.pbx, c.pby, c.pbz, k, st.pointer_b);
   c.phi[k] = st.phi;
   store(c.npx, c.npy, c.npz, k, st.n_prev);
   out.F_jkr[k] = o.F_jkr;
@@ -134,7 +130,7 @@ namespace {
 //
 // The longest function of the engine, kept whole on purpose: the vector
 // loop needs its 25 restrict pointers declared in its own scope (reached through a capture or
-// a struct they lose the no-alias promise: 8-10 % slower, measured in session 4). The 13
+// a struct they lose the no-alias promise: 8-10 % slower, measured in session 4). The 9
 // particle arrays it only reads, by index, come in a lanes::ParticleFields.
 ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                      double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
@@ -160,12 +156,12 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     const Domain::ImageRule image = dom.image_rule();
     const std::int32_t* __restrict ca = c.a.data();
     const std::int32_t* __restrict cb = c.b.data();
-    double* __restrict bax = c.bax.data();
-    double* __restrict bay = c.bay.data();
-    double* __restrict baz = c.baz.data();
-    double* __restrict bbx = c.bbx.data();
-    double* __restrict bby = c.bby.data();
-    double* __restrict bbz = c.bbz.data();
+    double* __restrict pax = c.pax.data();
+    double* __restrict pay = c.pay.data();
+    double* __restrict paz = c.paz.data();
+    double* __restrict pbx = c.pbx.data();
+    double* __restrict pby = c.pby.data();
+    double* __restrict pbz = c.pbz.data();
     double* __restrict phi = c.phi.data();
     double* __restrict npx = c.npx.data();
     double* __restrict npy = c.npy.data();
@@ -193,19 +189,19 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
       // which the hardware prefetcher does not keep up with (measured: 1.11x at phi = 0.3 on 1
       // thread). They run on past the block's end into the next block's slots, which this thread
       // usually takes next (1.011 at the 2^14 start and 1.013 at phi = 0.3 on 1 thread, 5 pairs
-      // each on the Intel VM). End b's particle is not prefetched: its 13 fields are 13 lines,
+      // each on the Intel VM). End b's particle is not prefetched: its 9 fields are 9 lines,
       // and prefetching them cost more than it saved (0.89 at phi = 0.3 on 2 threads, session 16).
       if (g + 3 * kLanes <= n_slots) {
-        prefetch_for_write(g + 2 * kLanes, bax, bay, baz, bbx, bby, bbz, phi, npx, npy, npz, ofx, ofy, ofz, otax, otay, otaz, otbx, otby,
+        prefetch_for_write(g + 2 * kLanes, pax, pay, paz, pbx, pby, pbz, phi, npx, npy, npz, ofx, ofy, ofz, otax, otay, otaz, otbx, otby,
                            otbz);
         if (records) prefetch_for_write(g + 2 * kLanes, od, ox, ofn, ofd);
       }
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(fields, ca + g), pb = lanes::load_particles<V>(fields, cb + g);
       // MODEL §6.4 minimum image and relative velocity.
       const lanes::MinimumImageLanes<V> im = lanes::minimum_image(pa.x - pb.x, image.L, image.inv_L);
-      const lanes::LaneInput<V> in{im.r, (pa.v - pb.v) - Ldot * im.shift, pa.w, pb.w, pa.q, pb.q,
+      const lanes::LaneInput<V> in{im.r, (pa.v - pb.v) - Ldot * im.shift, pa.w, pb.w,
                                    V([&](auto i) { return g + static_cast<std::int64_t>(i) < split ? settled.dt : 0.0; })};
-      lanes::LaneState<V> st{lanes::load3<V>(bax + g, bay + g, baz + g), lanes::load3<V>(bbx + g, bby + g, bbz + g),
+      lanes::LaneState<V> st{lanes::load3<V>(pax + g, pay + g, paz + g), lanes::load3<V>(pbx + g, pby + g, pbz + g),
                              lanes::load<V>(phi + g), lanes::load3<V>(npx + g, npy + g, npz + g)};
       const lanes::LaneOutput<V> o = lanes::evaluate_contact_lanes(settled, in, st);
       Mask keep = !o.scalar, rare = o.scalar;
@@ -225,11 +221,8 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
       lanes::store3(otax + g, otay + g, otaz + g, o.torque_a, keep);
       lanes::store3(otbx + g, otby + g, otbz + g, o.torque_b, keep);
       lanes::store(phi + g, st.phi, keep);
-      if (lanes::stdx::any_of(o.moved)) {  // MODEL §4.5 corrections moved some pointers
-        const Mask moved = keep && o.moved;
-        lanes::store3(bax + g, bay + g, baz + g, st.body_a, moved);
-        lanes::store3(bbx + g, bby + g, bbz + g, st.body_b, moved);
-      }
+      lanes::store3(pax + g, pay + g, paz + g, st.pointer_a, keep);
+      lanes::store3(pbx + g, pby + g, pbz + g, st.pointer_b, keep);
       lanes::store3(npx + g, npy + g, npz + g, st.n_prev, keep);
       // Under a domain decomposition a contact is booked by the rank that owns its end a.
       Mask booked = keep;

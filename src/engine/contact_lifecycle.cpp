@@ -6,17 +6,12 @@
 
 namespace dustdem {
 
-namespace {
-Quat orientation(const Particles& p, std::int32_t k) { return {p.qw[k], p.qx[k], p.qy[k], p.qz[k]}; }
-}  // namespace
-
 double create_contact(const Particles& p, ContactMap& c, const Domain& dom, std::int32_t ia, std::int32_t ib) {
   if (p.id[ia] > p.id[ib]) std::swap(ia, ib);  // slot end a holds the smaller id
   const Vec3 r = dom.separation(p, ia, ib);
   const Vec3 n_c = normalized(r);
-  // MODEL §4.1: n_a = −n_c, n_b = +n_c, frozen in the body frames; φ = 0; n_prev = n_c.
-  c.insert(pair_key(p.id[ia], p.id[ib]), ia, ib, rotate_vector_inverse(orientation(p, ia), -n_c),
-           rotate_vector_inverse(orientation(p, ib), n_c), 0.0, n_c);
+  // MODEL §4.1: n_a = −n_c, n_b = +n_c (then turned with the particles); φ = 0; n_prev = n_c.
+  c.insert(pair_key(p.id[ia], p.id[ib]), ia, ib, -n_c, n_c, 0.0, n_c);
   return norm(r);
 }
 

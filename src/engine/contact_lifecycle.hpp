@@ -16,8 +16,9 @@
 
 namespace dustdem {
 
-// Creates the contact of particles ia, ib (end a: the smaller id): n_a = −n_c, n_b = +n_c
-// frozen in the body frames, φ = 0, n_prev = n_c. Returns the centre distance [m].
+// Creates the contact of particles ia, ib (end a: the smaller id): lab-frame pointers
+// n_a = −n_c, n_b = +n_c (turned with the particles from the next step on), φ = 0,
+// n_prev = n_c. Returns the centre distance [m].
 double create_contact(const Particles& p, ContactMap& c, const Domain& dom, std::int32_t ia, std::int32_t ib);
 
 // Creates a contact for every pair (in order) and books each one's snap-in energy.
@@ -39,8 +40,7 @@ struct SlotGeometry {
 };
 inline SlotGeometry slot_geometry(const Particles& p, const ContactMap& c, const Domain& dom, std::size_t k) {
   const std::int32_t a = c.a[k], b = c.b[k];
-  return {dom.separation(p, a, b), rotate_vector({p.qw[a], p.qx[a], p.qy[a], p.qz[a]}, {c.bax[k], c.bay[k], c.baz[k]}),
-          rotate_vector({p.qw[b], p.qx[b], p.qy[b], p.qz[b]}, {c.bbx[k], c.bby[k], c.bbz[k]})};
+  return {dom.separation(p, a, b), {c.pax[k], c.pay[k], c.paz[k]}, {c.pbx[k], c.pby[k], c.pbz[k]}};
 }
 
 }  // namespace dustdem

@@ -8,8 +8,7 @@ namespace dustdem {
 
 inline lanes::ParticleFields particle_fields(const Particles& p) {
   return {.x = p.x.data(),   .y = p.y.data(),   .z = p.z.data(),   .vx = p.vx.data(), .vy = p.vy.data(),
-          .vz = p.vz.data(), .wx = p.wx.data(), .wy = p.wy.data(), .wz = p.wz.data(), .qw = p.qw.data(),
-          .qx = p.qx.data(), .qy = p.qy.data(), .qz = p.qz.data()};
+          .vz = p.vz.data(), .wx = p.wx.data(), .wy = p.wy.data(), .wz = p.wz.data()};
 }
 
 }  // namespace dustdem

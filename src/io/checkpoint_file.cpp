@@ -4,12 +4,15 @@
 #include <cstring>
 #include <span>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 #include "io/atomic_write.hpp"
 #include "io/fnv1a.hpp"
 #include "io/h5.hpp"
+#include "quaternion.hpp"
 
 namespace dustdem {
 
@@ -152,12 +155,43 @@ std::vector<std::string> names_in(std::span<const Field<R, T>> table) {
   return out;
 }
 
+// Schema 3's contact fields: kContactFields with the pointers under their old names, body_*.
+std::vector<ContactField> body_pointer_contact_fields() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> out;
+    for (const auto& f : kContactFields) {
+      std::string name(f.name);
+      if (name.starts_with("pointer_")) name.replace(0, std::string_view("pointer_").size(), "body_");
+      out.push_back(name);
+    }
+    return out;
+  }();
+  std::vector<ContactField> out(std::begin(kContactFields), std::end(kContactFields));
+  for (std::size_t k = 0; k < out.size(); ++k) out[k].name = names[k];
+  return out;
+}
+
+// Schema 3 stored b = R(q)ᵀ n for each end; the lab-frame pointer is n = R(q) b.
+void turn_body_pointers_to_lab(EngineState& e) {
+  const Particles& p = e.particles;
+  ContactMap& c = e.contacts;
+  for (std::size_t s = 0; s < c.size(); ++s) {
+    const std::int32_t a = c.a[s], b = c.b[s];
+    const Vec3 na = rotate_vector({p.qw[a], p.qx[a], p.qy[a], p.qz[a]}, {c.pax[s], c.pay[s], c.paz[s]});
+    const Vec3 nb = rotate_vector({p.qw[b], p.qx[b], p.qy[b], p.qz[b]}, {c.pbx[s], c.pby[s], c.pbz[s]});
+    c.pax[s] = na.x; c.pay[s] = na.y; c.paz[s] = na.z;
+    c.pbx[s] = nb.x; c.pby[s] = nb.y; c.pbz[s] = nb.z;
+  }
+}
+
 // The mirror of write_all, dataset for dataset.
-void read_all(Reader& r, CheckpointData& d, const std::string& path) {
+void read_all(Reader& r, CheckpointData& d, const std::string& path, std::int64_t version) {
   EngineState& e = d.engine;
   const std::size_t n = r.columns<Particles, DoubleArray>("particles", e.particles, kParticleFields, {"id"});
   e.particles.id = r.read_rows<std::int64_t>("particles/id", n);
-  const std::size_t nc = r.columns<ContactMap, DoubleArray>("contacts", e.contacts, kContactFields, {"index_a", "index_b"});
+  const std::vector<ContactField> contact_fields =
+      version == kBodyPointerSchemaVersion ? body_pointer_contact_fields() : std::vector<ContactField>(std::begin(kContactFields), std::end(kContactFields));
+  const std::size_t nc = r.columns<ContactMap, DoubleArray>("contacts", e.contacts, contact_fields, {"index_a", "index_b"});
   e.contacts.a = narrow_indices(r.read_rows<std::int64_t>("contacts/index_a", nc), n, path + ": contacts/index_a");
   e.contacts.b = narrow_indices(r.read_rows<std::int64_t>("contacts/index_b", nc), n, path + ": contacts/index_b");
   e.contacts.key.resize(nc);
@@ -180,6 +214,7 @@ void read_all(Reader& r, CheckpointData& d, const std::string& path) {
   r.scalars<BlockSums, std::int64_t>("block_sums", d.block, kBlockSumCounterFields, block_values);
   r.scalars<BlockSums, double>("block_sums", d.block, kBlockSumFields, block_counters);
   r.scalars<CheckpointData, std::int64_t>("progress", d, kCheckpointProgressFields);
+  if (version == kBodyPointerSchemaVersion) turn_body_pointers_to_lab(e);
 }
 
 }  // namespace
@@ -207,11 +242,11 @@ CheckpointData read_checkpoint(const std::string& path) {
   if (!h.has_attribute("format") || h.get_string("format") != "dustdem-checkpoint")
     throw std::runtime_error(fmt::format("{}: not a dustdem checkpoint", path));
   const auto version = h.get_int("schema_version");
-  if (version != kCheckpointSchemaVersion) {
+  if (version != kCheckpointSchemaVersion && version != kBodyPointerSchemaVersion) {
     const std::string writer = h.has_attribute("program_version") ? h.get_string("program_version") : "unknown";
     throw CheckpointSchemaError(fmt::format("{}: checkpoint schema_version {} (written by dustdem {}) is not supported: this dustdem "
-                                            "reads schema {}; resume the run with the dustdem that wrote it",
-                                            path, version, writer, kCheckpointSchemaVersion));
+                                            "reads schemas {} and {}; resume the run with the dustdem that wrote it",
+                                            path, version, writer, kBodyPointerSchemaVersion, kCheckpointSchemaVersion));
   }
   std::vector<std::string> groups(std::begin(kGroups), std::end(kGroups));
   groups.emplace_back("candidates");
@@ -219,7 +254,7 @@ CheckpointData read_checkpoint(const std::string& path) {
   Reader r(h, sum);
   r.expect_exactly("/", groups);
   CheckpointData d;
-  read_all(r, d, path);
+  read_all(r, d, path, version);
   d.config_json = h.get_string("config_json");
   d.program_version = h.get_string("program_version");
   sum.add(d.config_json.data(), d.config_json.size());

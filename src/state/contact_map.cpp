@@ -55,12 +55,12 @@ std::int64_t ContactMap::find(std::uint64_t k) const {
   return -1;
 }
 
-std::size_t ContactMap::insert(std::uint64_t k, std::int32_t ia, std::int32_t ib, Vec3 body_a, Vec3 body_b, double twist, Vec3 n_prev) {
+std::size_t ContactMap::insert(std::uint64_t k, std::int32_t ia, std::int32_t ib, Vec3 pointer_a, Vec3 pointer_b, double twist, Vec3 n_prev) {
   if (2 * (size() + 1) > table_key_.size()) rebuild_hash(2 * (size() + 1));
   const std::size_t s = size();
   a.push_back(ia); b.push_back(ib); key.push_back(k);
-  bax.push_back(body_a.x); bay.push_back(body_a.y); baz.push_back(body_a.z);
-  bbx.push_back(body_b.x); bby.push_back(body_b.y); bbz.push_back(body_b.z);
+  pax.push_back(pointer_a.x); pay.push_back(pointer_a.y); paz.push_back(pointer_a.z);
+  pbx.push_back(pointer_b.x); pby.push_back(pointer_b.y); pbz.push_back(pointer_b.z);
   phi.push_back(twist);
   npx.push_back(n_prev.x); npy.push_back(n_prev.y); npz.push_back(n_prev.z);
   hash_insert(k, static_cast<std::int64_t>(s));

@@ -21,15 +21,15 @@ class ContactMap {
   // Slot arrays (SoA). a, b: storage indices of the two particles.
   std::vector<std::int32_t> a, b;
   std::vector<std::uint64_t> key;
-  DoubleArray bax, bay, baz;  // body-frame pointer of a (MODEL §4.1 option a)
-  DoubleArray bbx, bby, bbz;  // body-frame pointer of b
+  DoubleArray pax, pay, paz;  // lab-frame contact pointer of a (MODEL §4.1)
+  DoubleArray pbx, pby, pbz;  // lab-frame contact pointer of b
   DoubleArray phi;            // twisting angle [rad]
   DoubleArray npx, npy, npz;  // previous normal n_c (MODEL §4.3)
 
   std::size_t size() const { return a.size(); }
   // -1 when absent.
   std::int64_t find(std::uint64_t k) const;
-  std::size_t insert(std::uint64_t k, std::int32_t ia, std::int32_t ib, Vec3 body_a, Vec3 body_b, double twist, Vec3 n_prev);
+  std::size_t insert(std::uint64_t k, std::int32_t ia, std::int32_t ib, Vec3 pointer_a, Vec3 pointer_b, double twist, Vec3 n_prev);
   // Removes slot s by moving the last slot into it.
   void erase(std::size_t s);
   void clear();
@@ -71,8 +71,8 @@ using ContactField = Field<ContactMap, DoubleArray>;
 
 // Every floating-point field of a contact slot (the particle indices and the key are integers).
 inline constexpr ContactField kContactFields[] = {
-    {"body_ax", "1", &ContactMap::bax}, {"body_ay", "1", &ContactMap::bay}, {"body_az", "1", &ContactMap::baz},
-    {"body_bx", "1", &ContactMap::bbx}, {"body_by", "1", &ContactMap::bby}, {"body_bz", "1", &ContactMap::bbz},
+    {"pointer_ax", "1", &ContactMap::pax}, {"pointer_ay", "1", &ContactMap::pay}, {"pointer_az", "1", &ContactMap::paz},
+    {"pointer_bx", "1", &ContactMap::pbx}, {"pointer_by", "1", &ContactMap::pby}, {"pointer_bz", "1", &ContactMap::pbz},
     {"phi_twist", "rad", &ContactMap::phi},
     {"n_prev_x", "1", &ContactMap::npx}, {"n_prev_y", "1", &ContactMap::npy}, {"n_prev_z", "1", &ContactMap::npz},
 };
