@@ -3,7 +3,7 @@
 cores (one rank per core) from measured costs, projected to large aggregates.
 
   t_step = c_p n (1 + g(n))                       compute, own particles and ghosts
-         + m a + 104 B g n / bw                   ghost update: m partners, latency a
+         + m a + 72 B g n / bw                    ghost update: m partners, latency a
          + 3 a_c log2 P                           three reductions (rebuild flag, two maxima)
          + (t_migrate + t_cuts) / k               the redistribution at every k-th step
 
@@ -23,7 +23,7 @@ BANDWIDTH = 1e10      # B/s per rank
 PARTNERS = 26         # bricks around a brick in a 3-D grid
 K_REBUILD = 120       # steps between rebuilds (measured with skin 0.3 r1; the default 0.6 rebuilds less often)
 BYTES_PARTICLE = 160  # id + 19 doubles
-BYTES_GHOST = 104     # 13 doubles
+BYTES_GHOST = 72      # 9 doubles: x, v, ω (no orientation since 0.6.0)
 
 
 def ghosts_per_own(n):
