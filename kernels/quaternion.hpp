@@ -1,5 +1,7 @@
 #pragma once
-// Orientation quaternions, MODEL §4.2: q maps body -> lab, dq/dt = ½ ω ⊗ q (lab ω).
+// Rotations as quaternions, MODEL §4.2: q maps body -> lab, dq/dt = ½ ω ⊗ q (lab ω). The
+// engine keeps no orientation per particle: it turns each contact pointer by its particle's
+// step rotation (turn_pointer); the generator rotates clusters with rotation_matrix.
 #include "vec3.hpp"
 
 namespace dustdem {
@@ -35,29 +37,20 @@ template <class T>
   return 1.0 - h2 * (1.0 / 6) * (1.0 - h2 * (1.0 / 20) * (1.0 - h2 * (1.0 / 42) * (1.0 - h2 * (1.0 / 72))));
 }
 
-// Rotation by a small angle (h2 = ¼|ω|²dt² < 1e-2, every step of a compression, even for
-// rattling particles) from the series above, and the renormalization as one Newton step for
-// 1/|q| (|q| − 1 is round-off). Branch-free, so particle loops vectorize.
-[[gnu::always_inline]] inline Quat rotate_small(Quat q, Vec3 omega, double dt) {
-  const double h2 = 0.25 * dot(omega, omega) * dt * dt;
-  const double c = half_angle_cos(h2), s_over_w = 0.5 * dt * half_angle_sinc(h2);
-  const Quat r = multiply({c, omega.x * s_over_w, omega.y * s_over_w, omega.z * s_over_w}, q);
-  const double f = 1.5 - 0.5 * (r.w * r.w + r.x * r.x + r.y * r.y + r.z * r.z);
-  return {r.w * f, r.x * f, r.y * f, r.z * f};
-}
-
-inline bool is_small_rotation(double omega2, double dt) { return 0.25 * omega2 * dt * dt < kSmallHalfAngle2; }
-
-// The step's rotation Δq = (cos(θ/2), k sin(θ/2)), θ = |ω|dt, from sin and cos (any angle).
+// MODEL §4.2: the rotation Δq = (cos(θ/2), k sin(θ/2)) of one step, θ = |ω|dt about k = ω/|ω|,
+// from sin and cos at any angle, and from the series above where h2 = ¼|ω|²dt² < 1e-2 (every
+// step of a compression, even for rattling particles). The two agree to 4e-16 below 0.2 rad
+// (test_tangential.cpp), so the choice changes only the speed.
 inline Quat exact_step_rotation(Vec3 omega, double dt) {
   const double wn = std::sqrt(dot(omega, omega)), half = 0.5 * wn * dt;
   const double s = std::sin(half) / wn;
   return {std::cos(half), omega.x * s, omega.y * s, omega.z * s};
 }
-// MODEL §4.2: rotate q by the lab angular velocity ω over dt (the series for small angles).
-inline Quat rotate_by(Quat q, Vec3 omega, double dt) {
-  if (is_small_rotation(dot(omega, omega), dt)) return rotate_small(q, omega, dt);
-  return normalized(multiply(exact_step_rotation(omega, dt), q));
+inline Quat step_rotation(Vec3 omega, double dt) {
+  const double h2 = 0.25 * dot(omega, omega) * dt * dt;
+  if (!(h2 < kSmallHalfAngle2)) return exact_step_rotation(omega, dt);
+  const double s_over_w = 0.5 * dt * half_angle_sinc(h2);
+  return {half_angle_cos(h2), omega.x * s_over_w, omega.y * s_over_w, omega.z * s_over_w};
 }
 
 // R(q) v for a unit quaternion, without forming the matrix: t = 2 q⃗ × v, v' = v + w t + q⃗ × t.
@@ -70,20 +63,13 @@ inline Quat rotate_by(Quat q, Vec3 omega, double dt) {
 [[gnu::always_inline]] constexpr Vec3 rotate_vector_inverse(Quat q, Vec3 v) { return rotate_vector({q.w, -q.x, -q.y, -q.z}, v); }
 
 // MODEL §4.1: a lab-frame contact pointer n turned with its particle through one step, by the
-// step's rotation Δq = (cos(θ/2), k sin(θ/2)) of §4.2, the very rotation the particle's q
-// takes (the series for h2 < 1e-2, sin and cos past it), then renormalized by one Newton step
-// for 1/|n| so that |n| − 1 stays round-off over 10⁸ steps. dt = 0 leaves the direction as it
-// is (a contact made in this step, a refresh). lanes::turn_pointer repeats these operations.
+// step's rotation Δq, then renormalized by one Newton step for 1/|n| so that |n| − 1 stays
+// round-off over 10⁸ steps. A pointer turned so each step stays R(q) b for the b it had at
+// creation, q being the orientation integrated by q ← normalize(Δq ⊗ q). dt = 0 leaves the
+// direction as it is (a contact made in this step, a refresh). lanes::turn_pointer repeats
+// these operations for lanes that take the series.
 inline Vec3 turn_pointer(Vec3 n, Vec3 omega, double dt) {
-  const double h2 = 0.25 * dot(omega, omega) * dt * dt;
-  Quat r;
-  if (h2 < kSmallHalfAngle2) {
-    const double s_over_w = 0.5 * dt * half_angle_sinc(h2);
-    r = {half_angle_cos(h2), omega.x * s_over_w, omega.y * s_over_w, omega.z * s_over_w};
-  } else {
-    r = exact_step_rotation(omega, dt);
-  }
-  const Vec3 m = rotate_vector(r, n);
+  const Vec3 m = rotate_vector(step_rotation(omega, dt), n);
   return (1.5 - 0.5 * dot(m, m)) * m;
 }
 

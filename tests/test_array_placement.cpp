@@ -55,7 +55,7 @@ TEST_CASE("the fields of a 2^14-particle state, its contacts and slot outputs li
 
   // Re-sorts with other arrays allocated in between (as a run allocates between re-sorts):
   // every field keeps its line. With the fields swapped against the scratch array, 40 re-sorts
-  // with 20 allocations between them leave the 19 fields on 3 lines.
+  // with 20 allocations between them left the 19 fields of 0.5.x on 3 lines.
   const std::set<std::uintptr_t> before = lines_in_page(p, kParticleFields);
   std::vector<std::int64_t> order(p.size());
   std::iota(order.rbegin(), order.rend(), 0);
@@ -66,7 +66,6 @@ TEST_CASE("the fields of a 2^14-particle state, its contacts and slot outputs li
   }
   CHECK(lines_in_page(p, kParticleFields) == before);
   CHECK(p.id[0] == 0);  // an even number of reversals
-  CHECK(p.qw[5] == 1.0);
 
   ContactMap c;
   for (const auto& f : kContactFields) (c.*f.member).resize(32768);

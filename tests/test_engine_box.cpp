@@ -134,7 +134,7 @@ bool bitwise_equal(const Particles& a, const Particles& b) {
   bool same = a.size() == b.size();
   for (std::size_t k = 0; same && k < a.size(); ++k)
     same = a.id[k] == b.id[k] && a.x[k] == b.x[k] && a.y[k] == b.y[k] && a.z[k] == b.z[k] && a.vx[k] == b.vx[k] &&
-           a.wz[k] == b.wz[k] && a.qx[k] == b.qx[k];
+           a.wz[k] == b.wz[k] && a.tx[k] == b.tx[k];
   return same;
 }
 }  // namespace
@@ -211,7 +211,7 @@ TEST_CASE("storage order, slot order and rebuild schedule do not change the traj
       const Particles &a = often.particles(), &b = s->particles();
       const bool same = a.x[i] == b.x[j] && a.y[i] == b.y[j] && a.z[i] == b.z[j] && a.vx[i] == b.vx[j] && a.vy[i] == b.vy[j] &&
                         a.vz[i] == b.vz[j] && a.wx[i] == b.wx[j] && a.wy[i] == b.wy[j] && a.wz[i] == b.wz[j] &&
-                        a.qw[i] == b.qw[j] && a.qx[i] == b.qx[j] && a.qy[i] == b.qy[j] && a.qz[i] == b.qz[j];
+                        a.fx[i] == b.fx[j] && a.tx[i] == b.tx[j] && a.ty[i] == b.ty[j] && a.tz[i] == b.tz[j];
       differ += same ? 0 : 1;
     }
   CHECK(differ == 0);

@@ -76,12 +76,11 @@ std::vector<double> oracle(const Network& w) {
   return ft;
 }
 
-// The gathered F and T, and the gather's max |T|² (it picks the small-angle path of the drift).
-std::vector<double> gathered(GatherIndex& index, Network& w, const Domain& dom, double* t2max = nullptr) {
+// The gathered F and T.
+std::vector<double> gathered(GatherIndex& index, Network& w, const Domain& dom) {
   const std::size_t n_particles = w.n_particles;
   index.sync(w.c, n_particles);
-  const double t2 = index.gather(w.p, w.out, dom);
-  if (t2max) *t2max = t2;
+  index.gather(w.p, w.out, dom);
   std::vector<double> ft(6 * n_particles);
   for (std::size_t k = 0; k < n_particles; ++k) {
     ft[6 * k + 0] = w.p.fx[k]; ft[6 * k + 1] = w.p.fy[k]; ft[6 * k + 2] = w.p.fz[k];
@@ -111,13 +110,7 @@ void follow_and_check(std::size_t n, int threads) {
     }
     w.fill_outputs();
     const auto expect = oracle(w);
-    double t2max = -1;
-    CHECK(gathered(followed, w, dom, &t2max) == expect);
-    double t2_expect = 0;
-    for (std::size_t k = 0; k < n; ++k)
-      t2_expect = std::max(t2_expect, expect[6 * k + 3] * expect[6 * k + 3] + expect[6 * k + 4] * expect[6 * k + 4] +
-                                          expect[6 * k + 5] * expect[6 * k + 5]);
-    CHECK(t2max == doctest::Approx(t2_expect).epsilon(1e-15));  // a bound: the rounding of |T|² may differ
+    CHECK(gathered(followed, w, dom) == expect);
     ContactMap copy = w.c;  // a fresh index over the same map: a rebuild
     copy.rehash();
     GatherIndex fresh;

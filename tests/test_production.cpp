@@ -60,9 +60,10 @@ bool same_state(const EngineState& a, const EngineState& b) {
   bool same = p.size() == q.size() && a.step == b.step && a.t == b.t && a.contacts.size() == b.contacts.size();
   for (std::size_t k = 0; same && k < p.size(); ++k)
     same = p.id[k] == q.id[k] && p.x[k] == q.x[k] && p.y[k] == q.y[k] && p.z[k] == q.z[k] && p.vx[k] == q.vx[k] &&
-           p.vy[k] == q.vy[k] && p.vz[k] == q.vz[k] && p.wx[k] == q.wx[k] && p.qw[k] == q.qw[k] && p.fx[k] == q.fx[k];
+           p.vy[k] == q.vy[k] && p.vz[k] == q.vz[k] && p.wx[k] == q.wx[k] && p.wz[k] == q.wz[k] && p.fx[k] == q.fx[k];
   for (std::size_t s = 0; same && s < a.contacts.size(); ++s)
-    same = a.contacts.key[s] == b.contacts.key[s] && a.contacts.phi[s] == b.contacts.phi[s] && a.contacts.pax[s] == b.contacts.pax[s];
+    same = a.contacts.key[s] == b.contacts.key[s] && a.contacts.phi[s] == b.contacts.phi[s] && a.contacts.pax[s] == b.contacts.pax[s] &&
+           a.contacts.pbz[s] == b.contacts.pbz[s];
   return same;
 }
 

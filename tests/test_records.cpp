@@ -5,9 +5,9 @@
 
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <random>
 #include <set>
 #include <sstream>
 #include <string>
@@ -15,8 +15,10 @@
 
 #include "aggregate/aggregate.hpp"
 #include "io/checkpoint_file.hpp"
+#include "io/h5.hpp"
 #include "io/timeseries_csv.hpp"
 #include "quaternion.hpp"
+#include "run/run_config.hpp"
 #include "run/block_averager.hpp"
 #include "h5_surgery.hpp"
 #include "test_paths.hpp"
@@ -53,7 +55,6 @@ struct RawFile {
     surgery::reseal(path);
   }
   void remove(const char* name) const { H5Ldelete(id, name, H5P_DEFAULT); }
-  void rename(const std::string& from, const std::string& to) const { H5Lmove(id, from.c_str(), id, to.c_str(), H5P_DEFAULT, H5P_DEFAULT); }
   void add(const char* name) const {
     const hsize_t dims[1] = {1};
     const double v = 0;
@@ -125,55 +126,63 @@ TEST_CASE("checkpoint: a missing or an unexpected dataset is an error naming it"
   CHECK_THROWS_WITH(read_checkpoint(dir + "/short.h5"), doctest::Contains("'slot_outputs/F_jkr' has 1 rows"));
 }
 
-TEST_CASE("checkpoint schema 3 (body-frame pointers) is read, its pointers turned into the lab frame") {
-  // Schema 3 stored b = R(q)ᵀ n under contacts/body_*. Such a file is made here from a schema-4
-  // one: the lab pointers replaced by their body-frame forms under random orientations, the
-  // datasets renamed, the schema set to 3 (the checksum covers values, not names).
-  const auto dir = test_dir("records_schema3");
-  CheckpointData d = small_checkpoint();
-  Particles& p = d.engine.particles;
-  ContactMap& c = d.engine.contacts;
-  REQUIRE(c.size() > 10);
-  std::mt19937_64 rng(5);
-  std::normal_distribution<double> g;
-  for (std::size_t k = 0; k < p.size(); ++k) {
-    const Quat q = normalized(Quat{g(rng), g(rng), g(rng), g(rng)});
-    p.qw[k] = q.w; p.qx[k] = q.x; p.qy[k] = q.y; p.qz[k] = q.z;
-  }
-  CheckpointData body = d;
+TEST_CASE("a schema-3 checkpoint of dustdem 0.5.14 is read, its pointers turned into the lab frame, and continues its run") {
+  // tests/data/schema3_ckpt_{300,400}.h5, written by dustdem 0.5.14 (orientations per particle,
+  // body-frame contact pointers): `dustdem aggregate --n 64 --seed 3 -o agg64.h5`, `dustdem
+  // compress agg64.h5 -o run --cv 1e-5 --kn 0.1 --max-steps 300 --snapshot-phi "" --threads 1`,
+  // then `dustdem resume run --max-steps 400`.
+  const std::string data = DUSTDEM_TEST_DATA;
+  CheckpointData d = read_checkpoint(data + "/schema3_ckpt_300.h5");
+  const ContactMap& c = d.engine.contacts;
+  REQUIRE(c.size() > 50);
+  // The pointers are the stored body-frame ones turned by the stored orientations, n = R(q) b.
+  const auto h = h5::File::open_read(data + "/schema3_ckpt_300.h5");
+  const auto col = [&](const char* name) { return h.read_doubles(name, 1); };
+  const auto qw = col("particles/qw"), qx = col("particles/qx"), qy = col("particles/qy"), qz = col("particles/qz");
+  const auto bax = col("contacts/body_ax"), bay = col("contacts/body_ay"), baz = col("contacts/body_az");
+  const auto bbx = col("contacts/body_bx"), bby = col("contacts/body_by"), bbz = col("contacts/body_bz");
+  const auto ia = h.read_int64s("contacts/index_a", 1), ib = h.read_int64s("contacts/index_b", 1);
+  const auto q_of = [&](std::int64_t i) { const auto k = static_cast<std::size_t>(i); return Quat{qw[k], qx[k], qy[k], qz[k]}; };
+  double worst = 0, turned = 0;
   for (std::size_t s = 0; s < c.size(); ++s) {
-    const auto end = [&](std::int32_t i, DoubleArray& x, DoubleArray& y, DoubleArray& z) {
-      const Vec3 b = rotate_vector_inverse({p.qw[i], p.qx[i], p.qy[i], p.qz[i]}, {x[s], y[s], z[s]});
-      x[s] = b.x; y[s] = b.y; z[s] = b.z;
-    };
-    ContactMap& bc = body.engine.contacts;
-    end(c.a[s], bc.pax, bc.pay, bc.paz);
-    end(c.b[s], bc.pbx, bc.pby, bc.pbz);
+    const Vec3 na = rotate_vector(q_of(ia[s]), {bax[s], bay[s], baz[s]}), nb = rotate_vector(q_of(ib[s]), {bbx[s], bby[s], bbz[s]});
+    worst = std::max({worst, norm(na - Vec3{c.pax[s], c.pay[s], c.paz[s]}), norm(nb - Vec3{c.pbx[s], c.pby[s], c.pbz[s]})});
+    turned = std::max(turned, norm(na - Vec3{bax[s], bay[s], baz[s]}));
   }
-  const std::string old = dir + "/schema3.h5";
-  write_checkpoint(old, body);
-  {
-    RawFile f(old);
-    for (const char* v : {"ax", "ay", "az", "bx", "by", "bz"})
-      f.rename(std::string("contacts/pointer_") + v, std::string("contacts/body_") + v);
+  CHECK(worst < 1e-15);
+  CHECK(turned > 1e-4);  // the orientations are not the identity: the test can tell
+  // 0.6.0 continues 0.5.14's run: 100 steps from step 300 land where 0.5.14 stood at step 400,
+  // to round-off (the two compute the same model with other operations).
+  const CheckpointData later = read_checkpoint(data + "/schema3_ckpt_400.h5");
+  Simulation sim(RunConfig::from_json(d.config_json, "schema3_ckpt_300.h5").simulation(), std::move(d.engine));
+  sim.run(100);
+  const EngineState now = sim.export_state();
+  const Particles &p = now.particles, &want = later.engine.particles;
+  REQUIRE(p.size() == want.size());
+  REQUIRE(now.step == later.engine.step);
+  const double r1 = RunConfig::from_json(later.config_json, "schema3_ckpt_400.h5").material.radius;
+  double dx = 0, dw = 0, w_scale = 0;
+  for (std::size_t k = 0; k < p.size(); ++k) {
+    std::size_t j = 0;
+    while (want.id[j] != p.id[k]) ++j;
+    dx = std::max(dx, norm(Vec3{p.x[k] - want.x[j], p.y[k] - want.y[j], p.z[k] - want.z[j]}));
+    dw = std::max(dw, norm(Vec3{p.wx[k] - want.wx[j], p.wy[k] - want.wy[j], p.wz[k] - want.wz[j]}));
+    w_scale = std::max(w_scale, norm(Vec3{want.wx[j], want.wy[j], want.wz[j]}));
   }
-  surgery::set_int_attribute(old, "schema_version", 3);
-  const CheckpointData r = read_checkpoint(old);
-  const ContactMap& rc = r.engine.contacts;
-  REQUIRE(rc.size() == c.size());
-  double worst = 0;
-  for (const auto f : {&ContactMap::pax, &ContactMap::pay, &ContactMap::paz, &ContactMap::pbx, &ContactMap::pby, &ContactMap::pbz})
-    for (std::size_t s = 0; s < c.size(); ++s) worst = std::max(worst, std::fabs((rc.*f)[s] - (c.*f)[s]));
-  CHECK(worst < 4e-15);  // a rotation there and back: a few ulps (unturned, the gap is ~1)
-  CHECK(rc.phi == c.phi);
-  CHECK(r.engine.particles.qw == p.qw);
-  // Schema 3 with schema 4's names, and schema 4 with schema 3's: each a missing dataset.
-  const std::string mixed = dir + "/mixed.h5";
-  write_checkpoint(mixed, d);
-  surgery::set_int_attribute(mixed, "schema_version", 3);
-  CHECK_THROWS_WITH(read_checkpoint(mixed), doctest::Contains("missing dataset 'contacts/body_ax'"));
-  surgery::set_int_attribute(old, "schema_version", 4);
-  CHECK_THROWS_WITH(read_checkpoint(old), doctest::Contains("missing dataset 'contacts/pointer_ax'"));
+  CHECK(dx < 1e-12 * r1);
+  CHECK(dw < 1e-9 * w_scale);
+  double dn = 0;
+  ContactMap b = later.engine.contacts;
+  b.rehash();  // a map read from a file has no key index yet
+  REQUIRE(b.size() == now.contacts.size());
+  for (std::size_t s = 0; s < now.contacts.size(); ++s) {
+    const ContactMap& a = now.contacts;
+    const std::int64_t t = b.find(a.key[s]);
+    REQUIRE(t >= 0);
+    const auto u = static_cast<std::size_t>(t);
+    dn = std::max(dn, norm(Vec3{a.pax[s] - b.pax[u], a.pay[s] - b.pay[u], a.paz[s] - b.paz[u]}));
+  }
+  CHECK(dn < 1e-10);
 }
 
 TEST_CASE("field tables: names are unique within each record") {

@@ -149,7 +149,7 @@ TEST_CASE("rigid co-rotation of the pair produces no spring displacement (object
   for (int k = 0; k < 5000; ++k) {
     n_i = turn_pointer(n_i, w, dt);
     n_j = turn_pointer(n_j, w, dt);
-    q_body = rotate_by(q_body, w, dt);  // the pair axis rotates rigidly with them
+    q_body = normalized(multiply(step_rotation(w, dt), q_body));  // the pair axis rotates rigidly with them
     const Vec3 n_c = apply(rotation_matrix(q_body), n0);
     phi += tangential::twist_increment(w, w, n_prev, n_c, dt);
     n_prev = n_c;
@@ -169,23 +169,24 @@ TEST_CASE("damping force opposes the relative normal velocity (§3)") {
   CHECK(damping::normal_force(c, -2.0) == doctest::Approx(2 * c));
 }
 
-TEST_CASE("small-angle quaternion step equals the exact axis-angle rotation up to its limit") {
+TEST_CASE("the step rotation's half-angle series equals sin and cos up to its limit (MODEL §4.2)") {
   const Vec3 axis = normalized(Vec3{0.3, -0.7, 0.2});
+  const double dt = 1.0;
   for (double theta : {1e-6, 1e-3, 0.05, 0.1, 0.199}) {
     CAPTURE(theta);
-    const double dt = 1.0;
     const Vec3 w = theta * axis;
-    REQUIRE(is_small_rotation(dot(w, w), dt));
-    const Quat q0 = normalized(Quat{0.9, 0.1, -0.3, 0.2});
-    const Quat a = rotate_small(q0, w, dt);
+    REQUIRE(0.25 * dot(w, w) * dt * dt < kSmallHalfAngle2);  // the series' range
+    const Quat a = step_rotation(w, dt);
     const double half = 0.5 * theta, s = std::sin(half);
-    const Quat b = normalized(multiply({std::cos(half), axis.x * s, axis.y * s, axis.z * s}, q0));
+    const Quat b{std::cos(half), axis.x * s, axis.y * s, axis.z * s};
     CHECK(std::fabs(a.w - b.w) < 4e-16);
     CHECK(std::fabs(a.x - b.x) < 4e-16);
     CHECK(std::fabs(a.y - b.y) < 4e-16);
     CHECK(std::fabs(a.z - b.z) < 4e-16);
   }
-  CHECK_FALSE(is_small_rotation(0.21 * 0.21, 1.0));
+  // Past 0.2 rad: sin and cos themselves.
+  const Quat past = step_rotation(0.21 * axis, dt), exact = exact_step_rotation(0.21 * axis, dt);
+  CHECK((past.w == exact.w && past.x == exact.x && past.y == exact.y && past.z == exact.z));
 }
 
 TEST_CASE("a lab-frame pointer turned every step stays the body-fixed pointer R(q) b (MODEL §4.1)") {
@@ -205,8 +206,8 @@ TEST_CASE("a lab-frame pointer turned every step stays the body-fixed pointer R(
     const Vec3 dir = normalized(Vec3{u(rng), u(rng), u(rng)});
     const double theta = k % 50 == 0 ? 0.2 + 0.2 * std::fabs(u(rng)) : 1e-3 * std::fabs(u(rng));
     const Vec3 w = (theta / dt) * dir;
-    exact_steps += !is_small_rotation(dot(w, w), dt);
-    q = rotate_by(q, w, dt);
+    exact_steps += !(0.25 * dot(w, w) * dt * dt < kSmallHalfAngle2);
+    q = normalized(multiply(step_rotation(w, dt), q));  // the body-frame form: q turns, b stays
     n = turn_pointer(n, w, dt);
     worst_gap = std::max(worst_gap, norm(n - rotate_vector(q, b)));
     worst_norm = std::max(worst_norm, std::fabs(norm(n) - 1.0));

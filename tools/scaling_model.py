@@ -4,7 +4,7 @@ cores (one rank per core) from measured costs, projected to large aggregates.
 
   t_step = c_p n (1 + g(n))                       compute, own particles and ghosts
          + m a + 72 B g n / bw                    ghost update: m partners, latency a
-         + 3 a_c log2 P                           three reductions (rebuild flag, two maxima)
+         + 3 a_c log2 P                           three reductions (rebuild flag, kick sums, contact sums)
          + (t_migrate + t_cuts) / k               the redistribution at every k-th step
 
 n = N/P own particles; g(n) ghosts per own particle (measured on this machine, bench/scaling.sh

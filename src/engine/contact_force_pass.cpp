@@ -320,7 +320,7 @@ std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32
                           const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
                           const double* const (&torque)[2][3], double* __restrict pfx, double* __restrict pfy,
                           double* __restrict pfz, double* __restrict ptx, double* __restrict pty, double* __restrict ptz,
-                          std::int64_t begin, std::int64_t end, double& t2max) {
+                          std::int64_t begin, std::int64_t end) {
   // Row offsets in 32 bits: capacity is the most contacts of one particle (rounded up to a
   // power of two), far below 2^28.
   const __m256i row_offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(static_cast<int>(capacity)));
@@ -328,7 +328,6 @@ std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32
   for (int side = 0; side < 2; ++side)
     for (int c = 0; c < 3; ++c) base[side][c] = _mm512_set1_epi64(reinterpret_cast<std::int64_t>(torque[side][c]));
   const __m512d zero = _mm512_setzero_pd();
-  __m512d t2 = zero;
   std::int64_t k = begin;
   for (; k + 8 <= end; k += 8) {
     const __m256i cnt = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(count + k));
@@ -356,13 +355,7 @@ std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32
     }
     _mm512_storeu_pd(pfx + k, f_x); _mm512_storeu_pd(pfy + k, f_y); _mm512_storeu_pd(pfz + k, f_z);
     _mm512_storeu_pd(ptx + k, t_x); _mm512_storeu_pd(pty + k, t_y); _mm512_storeu_pd(ptz + k, t_z);
-    // As std::max(t2max, v) below: a NaN v leaves the maximum as it was (MAXPD returns its
-    // second operand when either is NaN).
-    t2 = _mm512_max_pd(_mm512_fmadd_pd(t_z, t_z, _mm512_fmadd_pd(t_y, t_y, _mm512_mul_pd(t_x, t_x))), t2);
   }
-  alignas(64) double lane_max[8];
-  _mm512_store_pd(lane_max, t2);
-  for (const double v : lane_max) t2max = std::max(t2max, v);
   return k;
 }
 #endif
@@ -435,18 +428,14 @@ void GatherIndex::sync(ContactMap& c, std::size_t n) {
   c.forget_changes();
 }
 
-double GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& dom) const {
+void GatherIndex::gather(Particles& p, const SlotOutputs& out, const Domain& dom) const {
   const auto n = static_cast<std::int64_t>(p.size());
   const std::int64_t blocks = (n + Domain::kBlock - 1) / Domain::kBlock;
-  double t2max = 0;
-#pragma omp parallel for schedule(static) reduction(max : t2max) if (dom.parallel(n))
-  for (std::int64_t blk = 0; blk < blocks; ++blk)
-    t2max = std::max(t2max, gather_range(p, out, blk * Domain::kBlock, std::min(n, (blk + 1) * Domain::kBlock)));
-  return t2max;
+#pragma omp parallel for schedule(static) if (dom.parallel(n))
+  for (std::int64_t blk = 0; blk < blocks; ++blk) gather_range(p, out, blk * Domain::kBlock, std::min(n, (blk + 1) * Domain::kBlock));
 }
 
-double GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int64_t begin, std::int64_t end) const {
-  double t2max = 0;
+void GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int64_t begin, std::int64_t end) const {
   const std::int32_t* __restrict count = count_.data();
   const std::int32_t* __restrict entries = entry_.data();
   const std::int64_t capacity = capacity_;
@@ -462,7 +451,7 @@ double GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int6
   double* __restrict ptz = p.tz.data();
   std::int64_t k = begin;
 #if defined(__AVX512F__) && defined(__AVX512VL__)
-  k = gather_lanes(count, entries, capacity, fx, fy, fz, torque, pfx, pfy, pfz, ptx, pty, ptz, begin, end, t2max);
+  k = gather_lanes(count, entries, capacity, fx, fy, fz, torque, pfx, pfy, pfz, ptx, pty, ptz, begin, end);
 #endif
   for (; k < end; ++k) {
     double f_x = 0, f_y = 0, f_z = 0, t_x = 0, t_y = 0, t_z = 0;
@@ -481,9 +470,7 @@ double GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int6
     }
     pfx[k] = f_x; pfy[k] = f_y; pfz[k] = f_z;
     ptx[k] = t_x; pty[k] = t_y; ptz[k] = t_z;
-    t2max = std::max(t2max, t_x * t_x + t_y * t_y + t_z * t_z);
   }
-  return t2max;
 }
 
 }  // namespace dustdem

@@ -54,11 +54,11 @@ class GatherIndex {
  public:
   // Follows c's changes since the last sync (or rebuilds); then c's log is spent.
   void sync(ContactMap& c, std::size_t n_particles);
-  // F and T of every particle from the slot outputs; returns max |T|².
-  double gather(Particles& p, const SlotOutputs& out, const Domain& dom) const;
+  // F and T of every particle from the slot outputs.
+  void gather(Particles& p, const SlotOutputs& out, const Domain& dom) const;
   // The same for particles [begin, end) only, on the calling thread (the step fuses it with
   // the second kick block by block, so the kick reads F and T from L1).
-  double gather_range(Particles& p, const SlotOutputs& out, std::int64_t begin, std::int64_t end) const;
+  void gather_range(Particles& p, const SlotOutputs& out, std::int64_t begin, std::int64_t end) const;
   std::int64_t rebuilds() const { return rebuilds_; }
 
  private:

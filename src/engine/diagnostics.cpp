@@ -29,12 +29,6 @@ double peculiar_v2(const KickSums& s, std::size_t count) {
   return std::max(total, 0.0);
 }
 
-double max_omega2(const Particles& p) {
-  double w2max = 0;
-  for (std::size_t k = 0; k < p.size(); ++k) w2max = std::max(w2max, p.wx[k] * p.wx[k] + p.wy[k] * p.wy[k] + p.wz[k] * p.wz[k]);
-  return w2max;
-}
-
 Energies stored_energies(const ContactLaw& law, double mass, double inertia, const Particles& p, const ContactMap& c,
                          const Domain& dom, std::int32_t owned) {
   Energies e;

@@ -29,7 +29,6 @@ struct ContactRecord {
 
 // Σ |v − u(x)|² with u the per-axis least-squares linear flow, from the kick's sums.
 double peculiar_v2(const KickSums& s, std::size_t n);
-double max_omega2(const Particles& p);
 // Over particles [0, owned) and the contacts whose end a is one of them (all by default).
 Energies stored_energies(const ContactLaw& law, double mass, double inertia, const Particles& p, const ContactMap& c,
                          const Domain& dom, std::int32_t owned = std::numeric_limits<std::int32_t>::max());

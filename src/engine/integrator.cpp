@@ -7,7 +7,6 @@
 #include <fmt/format.h>
 
 #include "engine/particle_arrays.hpp"
-#include "quaternion.hpp"
 
 namespace dustdem {
 
@@ -17,17 +16,10 @@ KickSums& KickSums::operator+=(const KickSums& o) {
   xx += o.xx;
   v += o.v;
   x += o.x;
-  w2max = std::max(w2max, o.w2max);
-  t2max = std::max(t2max, o.t2max);
   return *this;
 }
 
-double Integrator::omega_bound(double omega2_max, double torque2_max) const {
-  return std::sqrt(omega2_max) + 0.5 * dt_ / I_ * std::sqrt(torque2_max);
-}
-
-double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new, double Ldot_new, double w_bound,
-                                   std::int64_t step) const {
+double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new, double Ldot_new, std::int64_t step) const {
   const auto n = static_cast<std::int64_t>(p.size());
   const double dt = dt_, hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
   // MODEL §6.1: the closed form at t^{n+1}. §6.3: a particle leaving through a face
@@ -40,11 +32,6 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
     vc += shift * Ldot;
   };
   DUSTDEM_PARTICLE_ARRAYS(p);
-  // MODEL §4.2 orientations: the branch-free small-angle step when no particle can turn by
-  // 0.2 rad or more in this step (|ω^{n+1/2}| ≤ w_bound); the exact step otherwise. Both give
-  // identical results for small angles, so the choice (made before the loop so the loop has
-  // one path) changes only the speed.
-  const bool small = is_small_rotation(w_bound * w_bound, dt);
   double v2max = 0, finite_probe = 0;
 #pragma omp parallel for simd schedule(static) reduction(max : v2max) reduction(+ : finite_probe) if (dom.parallel(n))
   for (std::int64_t k = 0; k < n; ++k) {
@@ -57,16 +44,6 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
     wrap(x[k], vx[k]);                                             // step 3
     wrap(y[k], vy[k]);
     wrap(z[k], vz[k]);
-    const Quat q0{qw[k], qx[k], qy[k], qz[k]};
-    const Quat q = small ? rotate_small(q0, {wx[k], wy[k], wz[k]}, dt) : q0;
-    qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
-  }
-  if (!small) {
-#pragma omp parallel for schedule(static) if (dom.parallel(n))
-    for (std::int64_t k = 0; k < n; ++k) {
-      const Quat q = rotate_by({qw[k], qx[k], qy[k], qz[k]}, {wx[k], wy[k], wz[k]}, dt);
-      qw[k] = q.w; qx[k] = q.x; qy[k] = q.y; qz[k] = q.z;
-    }
   }
   if (!(v2max * dt * dt <= r1_ * r1_) || !std::isfinite(finite_probe)) {
     for (std::int64_t k = 0; k < n; ++k) {
@@ -82,13 +59,13 @@ double Integrator::kick_drift_wrap(Particles& p, const Domain& dom, double L_new
 KickSums Integrator::second_kick(Particles& p, const Domain& dom, std::size_t n, const BlockForces& forces_of) const {
   const double hm = 0.5 * dt_ / m_, hi = 0.5 * dt_ / I_;
   return dom.sum_blocks(static_cast<std::int64_t>(n), KickSums{}, [&p, &forces_of, hm, hi](std::int64_t begin, std::int64_t end) {
-    const double t2max = forces_of ? forces_of(begin, end) : 0.0;
+    if (forces_of) forces_of(begin, end);
     // The restrict locals are declared inside the block: captured from outside, they would be
     // reached through the closure and lose their no-alias promise (the loop stops vectorizing).
     DUSTDEM_PARTICLE_ARRAYS(p);
     double vvx = 0, vvy = 0, vvz = 0, xvx = 0, xvy = 0, xvz = 0, xxx = 0, xxy = 0, xxz = 0;
-    double svx = 0, svy = 0, svz = 0, sx = 0, sy = 0, sz = 0, w2max = 0;
-#pragma omp simd reduction(+ : vvx, vvy, vvz, xvx, xvy, xvz, xxx, xxy, xxz, svx, svy, svz, sx, sy, sz) reduction(max : w2max)
+    double svx = 0, svy = 0, svz = 0, sx = 0, sy = 0, sz = 0;
+#pragma omp simd reduction(+ : vvx, vvy, vvz, xvx, xvy, xvz, xxx, xxy, xxz, svx, svy, svz, sx, sy, sz)
     for (std::int64_t k = begin; k < end; ++k) {
       vx[k] += hm * fx[k]; vy[k] += hm * fy[k]; vz[k] += hm * fz[k];
       wx[k] += hi * tx[k]; wy[k] += hi * ty[k]; wz[k] += hi * tz[k];
@@ -97,10 +74,8 @@ KickSums Integrator::second_kick(Particles& p, const Domain& dom, std::size_t n,
       xxx += x[k] * x[k]; xxy += y[k] * y[k]; xxz += z[k] * z[k];
       svx += vx[k]; svy += vy[k]; svz += vz[k];
       sx += x[k]; sy += y[k]; sz += z[k];
-      const double w2 = wx[k] * wx[k] + wy[k] * wy[k] + wz[k] * wz[k];
-      w2max = w2 > w2max ? w2 : w2max;
     }
-    return KickSums{{vvx, vvy, vvz}, {xvx, xvy, xvz}, {xxx, xxy, xxz}, {svx, svy, svz}, {sx, sy, sz}, w2max, t2max};
+    return KickSums{{vvx, vvy, vvz}, {xvx, xvy, xvz}, {xxx, xxy, xxz}, {svx, svy, svz}, {sx, sy, sz}};
   });
 }
 

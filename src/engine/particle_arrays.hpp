@@ -16,10 +16,6 @@
   [[maybe_unused]] double* __restrict wx = (p).wx.data();          \
   [[maybe_unused]] double* __restrict wy = (p).wy.data();          \
   [[maybe_unused]] double* __restrict wz = (p).wz.data();          \
-  [[maybe_unused]] double* __restrict qw = (p).qw.data();          \
-  [[maybe_unused]] double* __restrict qx = (p).qx.data();          \
-  [[maybe_unused]] double* __restrict qy = (p).qy.data();          \
-  [[maybe_unused]] double* __restrict qz = (p).qz.data();          \
   [[maybe_unused]] const double* __restrict fx = (p).fx.data();    \
   [[maybe_unused]] const double* __restrict fy = (p).fy.data();    \
   [[maybe_unused]] const double* __restrict fz = (p).fz.data();    \

@@ -120,15 +120,13 @@ void Simulation::refresh_forces() {
   evaluate_forces(false);
   remove_broken();
   gather_forces();
-  omega2_max_ = max_omega2(p_);
 }
 
 void Simulation::drift() {
   // MODEL §6.1: t^{n+1} = (n+1) Δt, never an accumulated sum of Δt.
   const double t_new = static_cast<double>(step_ + 1) * integrator_.dt();
   const double L_new = dom_.box().length(t_new);
-  const double moved = integrator_.kick_drift_wrap(p_, dom_, L_new, dom_.box().rate(t_new),
-                                                   integrator_.omega_bound(omega2_max_, torque2_max_), step_ + 1);
+  const double moved = integrator_.kick_drift_wrap(p_, dom_, L_new, dom_.box().rate(t_new), step_ + 1);
   candidates_.add_drift(moved);
   t_ = t_new;
   dom_.set_length(L_new);
@@ -193,7 +191,7 @@ void Simulation::remove_broken() {
 
 void Simulation::gather_forces() {
   gather_.sync(c_, p_.size());
-  torque2_max_ = gather_.gather(p_, out_, dom_);
+  gather_.gather(p_, out_, dom_);
   zero_ghost_forces();
 }
 
@@ -206,24 +204,21 @@ void Simulation::gather_and_kick() {
   gather_.sync(c_, p_.size());
   zero_ghost_forces();  // the gather and the kick below cover the own particles only
   KickSums s = integrator_.second_kick(p_, dom_, own_particles(),
-                                       [this](std::int64_t begin, std::int64_t end) { return gather_.gather_range(p_, out_, begin, end); });
+                                       [this](std::int64_t begin, std::int64_t end) { gather_.gather_range(p_, out_, begin, end); });
   if (dd_) {
-    // The whole system's sums (rank by rank, in rank order) and maxima — the maxima pick the
-    // small-angle path of the next drift, which must be the single process's.
+    // The whole system's sums, rank by rank, in rank order.
     const auto all = dd_->comm().all_gather(std::vector<double>{s.vv.x, s.vv.y, s.vv.z, s.xv.x, s.xv.y, s.xv.z, s.xx.x, s.xx.y, s.xx.z,
-                                                                s.v.x, s.v.y, s.v.z, s.x.x, s.x.y, s.x.z, s.w2max, s.t2max});
+                                                                s.v.x, s.v.y, s.v.z, s.x.x, s.x.y, s.x.z});
     KickSums g;
-    for (std::size_t r = 0; r < all.size(); r += 17)
+    for (std::size_t r = 0; r < all.size(); r += 15)
       g += KickSums{{all[r], all[r + 1], all[r + 2]}, {all[r + 3], all[r + 4], all[r + 5]}, {all[r + 6], all[r + 7], all[r + 8]},
-                    {all[r + 9], all[r + 10], all[r + 11]}, {all[r + 12], all[r + 13], all[r + 14]}, all[r + 15], all[r + 16]};
+                    {all[r + 9], all[r + 10], all[r + 11]}, {all[r + 12], all[r + 13], all[r + 14]}};
     s = g;
   }
-  torque2_max_ = s.t2max;
   const auto n = static_cast<std::size_t>(total_particles());
   kinetic_ = 0.5 * mat_.m * (s.vv.x + s.vv.y + s.vv.z);  // Σ ½ m v² at n+1
   kinetic_peculiar_ = 0.5 * mat_.m * peculiar_v2(s, n);
   flow_virial_ = dom_.box().rate(t_) / dom_.length() * mat_.m * (s.xv.x + s.xv.y + s.xv.z);
-  omega2_max_ = s.w2max;
 }
 
 }  // namespace dustdem

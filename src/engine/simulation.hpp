@@ -162,8 +162,6 @@ class Simulation {
   StepSums sums_;
   Dissipation lost_;
   double kinetic_ = 0, kinetic_peculiar_ = 0, flow_virial_ = 0;
-  double omega2_max_ = 0;   // max |ω|² at the last integer step
-  double torque2_max_ = 0;  // max |T|² of the last force evaluation
   PhaseTimers timers_;
   std::shared_ptr<DomainDecomposition> dd_;  // null: one process holds everything
   std::int64_t total_particles_ = 0;

@@ -89,9 +89,6 @@ Simulation::Simulation(const SimulationConfig& config, EngineState st) : cfg_(co
   out_.broken.assign(nc, 0);
   sums_ = st.sums;
   lost_ = st.lost;
-  omega2_max_ = max_omega2(p_);
-  for (std::size_t k = 0; k < p_.size(); ++k)
-    torque2_max_ = std::max(torque2_max_, p_.tx[k] * p_.tx[k] + p_.ty[k] * p_.ty[k] + p_.tz[k] * p_.tz[k]);
 }
 
 EngineState Simulation::export_state() const {

@@ -155,6 +155,25 @@ std::vector<std::string> names_in(std::span<const Field<R, T>> table) {
   return out;
 }
 
+// Schema 3 (dustdem ≤ 0.5.14) also kept an orientation per particle, read after ω, and the
+// contact pointers in the body frames, under body_*; the orientations serve only to turn those
+// pointers into the lab frame.
+struct OrientedParticles : Particles {
+  DoubleArray qw, qx, qy, qz;  // body -> lab
+};
+using OrientedParticleField = Field<OrientedParticles, DoubleArray>;
+std::vector<OrientedParticleField> oriented_particle_fields() {
+  std::vector<OrientedParticleField> out;
+  for (const auto& f : kParticleFields) {
+    out.push_back({f.name, f.unit, static_cast<DoubleArray OrientedParticles::*>(f.member)});
+    if (f.name == "wz")
+      for (const OrientedParticleField& q : {OrientedParticleField{"qw", "1", &OrientedParticles::qw}, OrientedParticleField{"qx", "1", &OrientedParticles::qx},
+                                             OrientedParticleField{"qy", "1", &OrientedParticles::qy}, OrientedParticleField{"qz", "1", &OrientedParticles::qz}})
+        out.push_back(q);
+  }
+  return out;
+}
+
 // Schema 3's contact fields: kContactFields with the pointers under their old names, body_*.
 std::vector<ContactField> body_pointer_contact_fields() {
   static const std::vector<std::string> names = [] {
@@ -172,9 +191,7 @@ std::vector<ContactField> body_pointer_contact_fields() {
 }
 
 // Schema 3 stored b = R(q)ᵀ n for each end; the lab-frame pointer is n = R(q) b.
-void turn_body_pointers_to_lab(EngineState& e) {
-  const Particles& p = e.particles;
-  ContactMap& c = e.contacts;
+void turn_body_pointers_to_lab(ContactMap& c, const OrientedParticles& p) {
   for (std::size_t s = 0; s < c.size(); ++s) {
     const std::int32_t a = c.a[s], b = c.b[s];
     const Vec3 na = rotate_vector({p.qw[a], p.qx[a], p.qy[a], p.qz[a]}, {c.pax[s], c.pay[s], c.paz[s]});
@@ -187,10 +204,18 @@ void turn_body_pointers_to_lab(EngineState& e) {
 // The mirror of write_all, dataset for dataset.
 void read_all(Reader& r, CheckpointData& d, const std::string& path, std::int64_t version) {
   EngineState& e = d.engine;
-  const std::size_t n = r.columns<Particles, DoubleArray>("particles", e.particles, kParticleFields, {"id"});
+  const bool body_frame = version == kBodyPointerSchemaVersion;
+  OrientedParticles oriented;  // schema 3 only
+  std::size_t n = 0;
+  if (body_frame) {
+    n = r.columns<OrientedParticles, DoubleArray>("particles", oriented, oriented_particle_fields(), {"id"});
+    e.particles = std::move(static_cast<Particles&>(oriented));  // the orientations stay behind
+  } else {
+    n = r.columns<Particles, DoubleArray>("particles", e.particles, kParticleFields, {"id"});
+  }
   e.particles.id = r.read_rows<std::int64_t>("particles/id", n);
   const std::vector<ContactField> contact_fields =
-      version == kBodyPointerSchemaVersion ? body_pointer_contact_fields() : std::vector<ContactField>(std::begin(kContactFields), std::end(kContactFields));
+      body_frame ? body_pointer_contact_fields() : std::vector<ContactField>(std::begin(kContactFields), std::end(kContactFields));
   const std::size_t nc = r.columns<ContactMap, DoubleArray>("contacts", e.contacts, contact_fields, {"index_a", "index_b"});
   e.contacts.a = narrow_indices(r.read_rows<std::int64_t>("contacts/index_a", nc), n, path + ": contacts/index_a");
   e.contacts.b = narrow_indices(r.read_rows<std::int64_t>("contacts/index_b", nc), n, path + ": contacts/index_b");
@@ -214,7 +239,7 @@ void read_all(Reader& r, CheckpointData& d, const std::string& path, std::int64_
   r.scalars<BlockSums, std::int64_t>("block_sums", d.block, kBlockSumCounterFields, block_values);
   r.scalars<BlockSums, double>("block_sums", d.block, kBlockSumFields, block_counters);
   r.scalars<CheckpointData, std::int64_t>("progress", d, kCheckpointProgressFields);
-  if (version == kBodyPointerSchemaVersion) turn_body_pointers_to_lab(e);
+  if (body_frame) turn_body_pointers_to_lab(e.contacts, oriented);
 }
 
 }  // namespace

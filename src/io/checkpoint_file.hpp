@@ -17,8 +17,9 @@ namespace dustdem {
 
 // 2: the peculiar kinetic energy joined the scalars, kinetic_pressure.csv the progress (MODEL §7).
 // 3: one dataset per field, read by name (was: column blocks read by position).
-// 4: the contact pointers in the lab frame, contacts/pointer_* (were body-frame, body_*); a
-//    schema-3 file is still read, its pointers turned into the lab frame (MODEL §4.1).
+// 4: the contact pointers in the lab frame, contacts/pointer_* (were body-frame, body_*), and
+//    no orientation per particle (particles/qw…qz are gone); a schema-3 file is still read,
+//    its pointers turned into the lab frame with its orientations (MODEL §4.1).
 inline constexpr std::int64_t kCheckpointSchemaVersion = 4;
 inline constexpr std::int64_t kBodyPointerSchemaVersion = 3;
 

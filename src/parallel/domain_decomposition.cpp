@@ -13,11 +13,10 @@ namespace dustdem {
 namespace {
 
 // The fields a ghost needs: position, velocity, angular velocity (the first 9 rows of
-// kParticleFields; no orientation: the contact pointers live in the lab frame, MODEL §4.1); an
-// owned particle travels with all of them (orientation, force and torque too).
+// kParticleFields); an owned particle travels with all of them (force and torque too).
 constexpr std::size_t kKinematicFields = 9;
 constexpr std::size_t kAllFields = std::size(kParticleFields);
-static_assert(kAllFields == 19, "x, v, w, q, F, T");
+static_assert(kAllFields == 15, "x, v, w, F, T");
 
 class Bytes {
  public:

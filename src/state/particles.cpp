@@ -19,7 +19,6 @@ void apply_order(Array& v, const std::vector<std::int64_t>& order, Array& scratc
 
 void Particles::resize(std::size_t n) {
   for (const auto& f : kParticleFields) (this->*f.member).assign(n, 0.0);
-  qw.assign(n, 1.0);  // the identity rotation
   id.resize(n);
   for (std::size_t k = 0; k < n; ++k) id[k] = static_cast<std::int64_t>(k);
 }

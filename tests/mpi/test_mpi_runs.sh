@@ -76,7 +76,7 @@ stop_run() {  # NAME SIGNAL: start on 2 ranks, send SIGNAL to mpirun once steppi
   "$mpirun" --oversubscribe -np 2 "$dustdem" compress agg.h5 -o "$1" "${opts[@]}" --max-steps 1000000 > "$1.out" 2>&1 &
   local runner=$! rc=0
   for _ in $(seq 300); do sleep 0.1; grep -q "material" "$1/run.log" 2> /dev/null && break; done
-  sleep 1
+  sleep 0.2  # stepping by now; since 0.6.0 two ranks make ~30000 steps a second here, and the stop must come before 30000
   kill "-$2" $runner
   wait $runner || rc=$?
   echo $rc
