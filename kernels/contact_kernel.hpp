@@ -47,6 +47,11 @@ template <class NormalLaw>
 [[gnu::always_inline]] inline ContactOutput evaluate_contact(const ContactModel<NormalLaw>& law, const ContactInput& in,
                                                              ContactState& st) {
   ContactOutput out;
+  // MODEL §4.1: the pointers turn with their particles (no turn in a step of Δt = 0) — first,
+  // so that a contact that breaks in this step books its springs' energy with this step's
+  // pointers and normal.
+  st.pointer_a = turn_pointer(st.pointer_a, in.w_a, law.dt);
+  st.pointer_b = turn_pointer(st.pointer_b, in.w_b, law.dt);
   const double d = norm(in.r);
   out.d = d;
   out.x = law.normal.compression(d);
@@ -60,9 +65,6 @@ template <class NormalLaw>
   // MODEL §4.3 twisting, with ω^{n+1/2} and the mid-step normal.
   st.phi += tangential::twist_increment(in.w_a, in.w_b, st.n_prev, n_c, law.dt);
   st.n_prev = n_c;
-  // MODEL §4.1: the pointers turn with their particles (no turn in a step of Δt = 0).
-  st.pointer_a = turn_pointer(st.pointer_a, in.w_a, law.dt);
-  st.pointer_b = turn_pointer(st.pointer_b, in.w_b, law.dt);
   if (law.inelastic && tangential::beyond_limits(law.springs, n_c, st.pointer_a, st.pointer_b, st.phi))
     out.lost = tangential::apply_inelastic_limits(law.springs, n_c, st.pointer_a, st.pointer_b, st.phi);
   const auto ft = tangential::spring_forces(law.springs, n_c, d, st.pointer_a, st.pointer_b, st.phi);

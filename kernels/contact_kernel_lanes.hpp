@@ -2,8 +2,9 @@
 // The contact kernel of contact_kernel.hpp for W contacts at once: JKR from
 // the y(x) table + damping along n_c, the twist update and the three springs (MODEL §2-§4).
 // The inelastic corrections of MODEL §4.5 are applied in the lanes, masked. A lane whose
-// contact breaks (x < x_break), whose x lies past the table, or whose compression is not a
-// number is flagged in `LaneOutput::scalar` and its results must be discarded: the caller
+// contact breaks (x < x_break), whose x lies past the table, whose compression is not a
+// number, or one of whose particles turns by 0.2 rad or more in the step (sin and cos instead of
+// the series) is flagged in `LaneOutput::scalar` and its results must be discarded: the caller
 // sends that contact through the scalar kernel from its unchanged state. Same operations in the same order as
 // the scalar kernel, so an unflagged lane agrees with it to round-off (tests/test_simd_kernel.cpp).
 #include <array>

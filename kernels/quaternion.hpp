@@ -59,15 +59,14 @@ inline Quat step_rotation(Vec3 omega, double dt) {
   const Vec3 t = 2.0 * cross(u, v);
   return v + q.w * t + cross(u, t);
 }
-// R(q)ᵀ v = R(q*) v.
-[[gnu::always_inline]] constexpr Vec3 rotate_vector_inverse(Quat q, Vec3 v) { return rotate_vector({q.w, -q.x, -q.y, -q.z}, v); }
 
 // MODEL §4.1: a lab-frame contact pointer n turned with its particle through one step, by the
 // step's rotation Δq, then renormalized by one Newton step for 1/|n| so that |n| − 1 stays
 // round-off over 10⁸ steps. A pointer turned so each step stays R(q) b for the b it had at
 // creation, q being the orientation integrated by q ← normalize(Δq ⊗ q). dt = 0 leaves the
 // direction as it is (a contact made in this step, a refresh). lanes::turn_pointer repeats
-// these operations for lanes that take the series.
+// these operations for lanes that take the series. (The renormalization applies at Δt = 0
+// too: it may change a pointer's last bit, the same on every run.)
 inline Vec3 turn_pointer(Vec3 n, Vec3 omega, double dt) {
   const Vec3 m = rotate_vector(step_rotation(omega, dt), n);
   return (1.5 - 0.5 * dot(m, m)) * m;

@@ -57,6 +57,8 @@ TEST_CASE("the fields of a 2^14-particle state, its contacts and slot outputs li
   // every field keeps its line. With the fields swapped against the scratch array, 40 re-sorts
   // with 20 allocations between them left the 19 fields of 0.5.x on 3 lines.
   const std::set<std::uintptr_t> before = lines_in_page(p, kParticleFields);
+  for (std::size_t f = 0; f < std::size(kParticleFields); ++f)  // each field its own values
+    for (std::size_t k = 0; k < p.size(); ++k) (p.*kParticleFields[f].member)[k] = static_cast<double>(f * p.size() + k);
   std::vector<std::int64_t> order(p.size());
   std::iota(order.rbegin(), order.rend(), 0);
   for (int resort = 0; resort < 40; ++resort) {
@@ -65,7 +67,14 @@ TEST_CASE("the fields of a 2^14-particle state, its contacts and slot outputs li
     for (int k = 0; k < 20; ++k) others.emplace_back(64);
   }
   CHECK(lines_in_page(p, kParticleFields) == before);
-  CHECK(p.id[0] == 0);  // an even number of reversals
+  CHECK(p.id[0] == 0);  // an even number of reversals: every value back in its place
+  std::size_t misplaced = 0;
+  for (std::size_t f = 0; f < std::size(kParticleFields); ++f)
+    for (std::size_t k = 0; k < p.size(); ++k) misplaced += (p.*kParticleFields[f].member)[k] != static_cast<double>(f * p.size() + k);
+  CHECK(misplaced == 0);
+  p.permute(order);  // and one more reversal moves each field's values with the ids
+  CHECK(p.id[0] == 16383);
+  CHECK(p.vx[0] == static_cast<double>(3 * p.size() + 16383));
 
   ContactMap c;
   for (const auto& f : kContactFields) (c.*f.member).resize(32768);

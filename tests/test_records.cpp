@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <set>
 #include <sstream>
 #include <string>
@@ -169,8 +170,8 @@ TEST_CASE("a schema-3 checkpoint of dustdem 0.5.14 is read, its pointers turned 
     dw = std::max(dw, norm(Vec3{p.wx[k] - want.wx[j], p.wy[k] - want.wy[j], p.wz[k] - want.wz[j]}));
     w_scale = std::max(w_scale, norm(Vec3{want.wx[j], want.wy[j], want.wz[j]}));
   }
-  CHECK(dx < 1e-12 * r1);
-  CHECK(dw < 1e-9 * w_scale);
+  CHECK(dx < 1e-13 * r1);  // measured 4.5e-15 r1
+  CHECK(dw < 1e-10 * w_scale);  // measured 1.3e-12
   double dn = 0;
   ContactMap b = later.engine.contacts;
   b.rehash();  // a map read from a file has no key index yet
@@ -182,7 +183,14 @@ TEST_CASE("a schema-3 checkpoint of dustdem 0.5.14 is read, its pointers turned 
     const auto u = static_cast<std::size_t>(t);
     dn = std::max(dn, norm(Vec3{a.pax[s] - b.pax[u], a.pay[s] - b.pay[u], a.paz[s] - b.paz[u]}));
   }
-  CHECK(dn < 1e-10);
+  MESSAGE("0.6.0 against 0.5.14 after 100 steps: |dx| " << dx / r1 << " r1, |dω| " << dw / w_scale << " of max |ω|, |dn| " << dn);
+  CHECK(dn < 1e-13);  // measured 3.5e-15
+  // A schema-3 file without its orientations cannot be turned: refused, naming the dataset.
+  const auto dir = test_dir("records_schema3");
+  const std::string copy = dir + "/no_q.h5";
+  std::filesystem::copy_file(data + "/schema3_ckpt_300.h5", copy, std::filesystem::copy_options::overwrite_existing);
+  RawFile(copy).remove("particles/qw");
+  CHECK_THROWS_WITH(read_checkpoint(copy), doctest::Contains("missing dataset 'particles/qw'"));
 }
 
 TEST_CASE("field tables: names are unique within each record") {

@@ -16,6 +16,8 @@
 
 #include "contact_kernel_lanes.hpp"
 #include "engine/contact_force_pass.hpp"
+#include "engine/contact_lifecycle.hpp"
+#include "engine/verlet_candidates.hpp"
 #include "engine/particle_fields.hpp"
 #include "model/material.hpp"
 
@@ -183,17 +185,21 @@ TEST_CASE("vector kernel lanes agree with the scalar kernel (native width and na
   SUBCASE("1 lane") { compare_lanes_with_scalar<lanes::stdx::simd<double, lanes::stdx::simd_abi::scalar>>(); }
 }
 
-TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, sums, broken flags") {
+namespace {
+
+// The vector pass against the scalar pass on nc random contacts, of random kinds or (`kinds`
+// not empty) of these kinds in turn.
+void compare_passes(std::size_t nc, const std::vector<Kind>& kinds) {
   Setup s;
   std::mt19937_64 rng(7);
-  const std::size_t nc = 1003;  // four blocks and a tail that is not a whole group of lanes
   const double L = 200 * s.mat.r1;
   Particles p;
   p.resize(2 * nc);
   ContactMap c;
   std::uniform_real_distribution<double> pos(-0.5, 0.5);
   for (std::size_t k = 0; k < nc; ++k) {
-    const RandomContact rc = make_contact(s, static_cast<Kind>(rng() % static_cast<unsigned>(Kind::Count)), rng);
+    const Kind kind = kinds.empty() ? static_cast<Kind>(rng() % static_cast<unsigned>(Kind::Count)) : kinds[k % kinds.size()];
+    const RandomContact rc = make_contact(s, kind, rng);
     const auto a = static_cast<std::int32_t>(2 * k), b = static_cast<std::int32_t>(2 * k + 1);
     // Every fifth pair straddles the periodic boundary (minimum image and the L̇ s term).
     const Vec3 xb = k % 5 == 0 ? Vec3{0.5 * L - 1e-7, pos(rng) * L, pos(rng) * L} : Vec3{pos(rng) * L, pos(rng) * L, pos(rng) * L} * 0.9;
@@ -209,7 +215,7 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
   }
   const Domain dom(PeriodicBox{L, 1e-5, s.mat.tc}, L, 2048);
   const double Ldot = -2e-5 * L / s.mat.tc;
-  const std::size_t first_new = nc - 40;  // the last 40 slots were made in this step
+  const std::size_t first_new = nc - std::max<std::size_t>(1, nc / 25);  // the last slots were made in this step
   ContactMap c_ref = c, c_vec = c;
   SlotOutputs o_ref, o_vec;
   ForcePassSums init;
@@ -246,9 +252,50 @@ TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, su
   check_close(vec.roll, ref.roll, ref.roll, "rolling loss", 0);
   check_close(vec.slide, ref.slide, ref.slide, "sliding loss", 0);
   check_close(vec.twist, ref.twist, ref.twist, "twisting loss", 0);
+  if (nc < 100) return;  // too few to be sure of every kind
   CHECK(ref.slide > 0);
   CHECK(ref.roll > 1e-20);
   CHECK(ref.twist > 0);
+}
+
+}  // namespace
+
+TEST_CASE("vector contact pass equals the scalar pass: outputs, spring state, sums, broken flags") {
+  SUBCASE("1003 contacts: four blocks and a tail that is not a whole group of lanes") { compare_passes(1003, {}); }
+  SUBCASE("fewer contacts than lanes: the pass on a padded copy") {
+    compare_passes(std::max<std::size_t>(1, lanes::Doubles::size() - 1),
+                   {Kind::Breaking, Kind::Sliding, Kind::Rolling, Kind::Twisting, Kind::Ordinary, Kind::NearBreak, Kind::FastSpin});
+  }
+}
+
+TEST_CASE("a contact that breaks while its pair turns rigidly books U_N(x_break) and no spring energy") {
+  // The pair turned rigidly by θ = 1e-3 rad in the step: its pointers were ∓n_c turned back by
+  // that rotation, so once turned with the particles they lie along ∓n_c again and ξ = ζ = 0.
+  // The removal books their springs with this step's pointers and normal (a removal that read
+  // the pointers as they were before the turn would book ½ k_s (2 r1 θ)² ≈ 7 % of U_N(x_break)).
+  Setup s;
+  s.law.inelastic = false;  // the pointers stay as turned
+  const double L = 200 * s.mat.r1, dt = s.law.dt;
+  const Domain dom(PeriodicBox{L, 1e-5, s.mat.tc}, L, 2048);
+  const Vec3 n_c = normalized(Vec3{0.3, -0.5, 0.8}), w = (1e-3 / dt) * normalized(Vec3{-0.6, 0.2, 0.4});
+  const Quat back = step_rotation(-1.0 * w, dt);  // the step's rotation undone
+  Particles p;
+  p.resize(2);
+  const Vec3 xa = (2 * s.mat.r1 - (jkr::x_break - 0.01) * s.mat.delta0) * n_c;  // past x_break
+  p.x[0] = xa.x; p.y[0] = xa.y; p.z[0] = xa.z;
+  for (std::size_t i = 0; i < 2; ++i) { p.wx[i] = w.x; p.wy[i] = w.y; p.wz[i] = w.z; }
+  ContactMap c;
+  c.insert(pair_key(0, 1), 0, 1, rotate_vector(back, -1.0 * n_c), rotate_vector(back, n_c), 0.0, rotate_vector(back, n_c));
+  SlotOutputs out;
+  const ForcePassSums sums = evaluate_contacts(s.law, p, c, dom, 0.0, dt, c.size(), out, {});
+  REQUIRE(sums.broken == 1);
+  REQUIRE(out.broken[0] == 1);
+  VerletCandidates candidates(0.6 * s.mat.r1, 2.6 * s.mat.r1);
+  Dissipation lost;
+  remove_broken_contacts(s.law, p, c, out, dom, candidates, lost);
+  CHECK(c.size() == 0);
+  const double U_break = s.law.normal.potential_at_break();
+  CHECK(std::fabs(lost.breaking - U_break) <= 1e-9 * std::fabs(U_break));
 }
 
 TEST_CASE("particle lanes: every field of every lane is the indexed particle's, bit for bit") {

@@ -22,7 +22,7 @@ LATENCY_COLL = 2e-6   # s per level of a reduction tree
 BANDWIDTH = 1e10      # B/s per rank
 PARTNERS = 26         # bricks around a brick in a 3-D grid
 K_REBUILD = 120       # steps between rebuilds (measured with skin 0.3 r1; the default 0.6 rebuilds less often)
-BYTES_PARTICLE = 160  # id + 19 doubles
+BYTES_PARTICLE = 128  # id + 15 doubles (x, v, ω, F, T)
 BYTES_GHOST = 72      # 9 doubles: x, v, ω (no orientation since 0.6.0)
 
 

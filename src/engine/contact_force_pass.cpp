@@ -73,6 +73,8 @@ void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Dom
   const ContactOutput o = evaluate_contact(law, in, st);
   out.d[k] = o.d;
   out.x[k] = o.x;
+  store(c.pax, c.pay, c.paz, k, st.pointer_a);  // turned even when broken: the removal books their energy
+  store(c.pbx, c.pby, c.pbz, k, st.pointer_b);
   if (o.broken) {  // zero outputs; the caller removes the contact
     out.broken[k] = 1;
     ++s.broken;
@@ -82,8 +84,6 @@ void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Dom
     store(out.tbx, out.tby, out.tbz, k, {});
     return;
   }
-  store(c.pax, c.pay, c.paz, k, st.pointer_a);
-  store(c.pbx, c.pby, c.pbz, k, st.pointer_b);
   c.phi[k] = st.phi;
   store(c.npx, c.npy, c.npz, k, st.n_prev);
   out.F_jkr[k] = o.F_jkr;

@@ -22,11 +22,12 @@ struct ForcePassSums {
   ForcePassSums& operator+=(const ForcePassSums& o);
 };
 
-// Evaluates every slot; the contacts' spring state (φ, n_prev, corrected pointers) advances
-// in place. Broken contacts get zero outputs and out.broken = 1 (the caller removes them).
+// Evaluates every slot; the contacts' spring state (the pointers, turned with their particles
+// and corrected; φ; n_prev) advances in place. Broken contacts get zero outputs, their turned
+// pointers and out.broken = 1 (the caller removes them and books their springs' energy).
 // `damping_dt` is the step over which the damping dissipation F_D²/c Δt is booked. Slots from
-// `first_new` on were created in this step: their twist does not advance (MODEL §4.3: all
-// three displacements are zero at creation). The pass's sums are added, block by block, to `init`.
+// `first_new` on were created in this step: their pointers do not turn and their twist does not
+// advance (MODEL §4.1, §4.3: all three displacements are zero at creation). The pass's sums are added, block by block, to `init`.
 // Contacts go through the vector kernel (kernels/contact_kernel_lanes.hpp) W at a time; the
 // lanes it flags, and the tail of the last block, through the scalar kernel.
 // Under a domain decomposition only the contacts whose end a is one of the rank's own

@@ -2,8 +2,6 @@
 
 #include <utility>
 
-#include "quaternion.hpp"
-
 namespace dustdem {
 
 double create_contact(const Particles& p, ContactMap& c, const Domain& dom, std::int32_t ia, std::int32_t ib) {

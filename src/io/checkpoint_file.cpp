@@ -47,7 +47,7 @@ class Writer {
 // Reads datasets by name, checks their lengths, feeds the checksum in the writer's order.
 class Reader {
  public:
-  Reader(const h5::File& h, Fnv1a& sum) : h_(h), sum_(sum) {}
+  Reader(const h5::File& h, Fnv1a& sum, std::int64_t schema) : h_(h), sum_(sum), schema_(schema) {}
   template <class T>
   std::vector<T> read(const std::string& name, std::size_t cols = 1) {
     std::vector<T> v;
@@ -96,8 +96,7 @@ class Reader {
         throw std::runtime_error(fmt::format("{}: missing dataset '{}'", h_.path(), full(n)));
     for (const auto& n : present)
       if (std::find(names.begin(), names.end(), n) == names.end())
-        throw std::runtime_error(fmt::format("{}: unexpected dataset '{}' (not in schema {})", h_.path(), full(n),
-                                             kCheckpointSchemaVersion));
+        throw std::runtime_error(fmt::format("{}: unexpected dataset '{}' (not in schema {})", h_.path(), full(n), schema_));
   }
 
  private:
@@ -109,6 +108,7 @@ class Reader {
   }
   const h5::File& h_;
   Fnv1a& sum_;
+  std::int64_t schema_;  // the file's, for the messages
 };
 
 constexpr const char* kGroups[] = {"particles", "contacts", "slot_outputs", "scalars", "counters",
@@ -276,7 +276,7 @@ CheckpointData read_checkpoint(const std::string& path) {
   std::vector<std::string> groups(std::begin(kGroups), std::end(kGroups));
   groups.emplace_back("candidates");
   Fnv1a sum;
-  Reader r(h, sum);
+  Reader r(h, sum, version);
   r.expect_exactly("/", groups);
   CheckpointData d;
   read_all(r, d, path, version);

@@ -11,7 +11,7 @@
 // At each neighbour rebuild the decomposition is recomputed from the particles (quantile
 // cuts) and every rank sends its particles to their new owners with the contacts that touch
 // them, and the ghost lists are made afresh; in between, only the ghosts' positions,
-// velocities, angular velocities and orientations are sent, once per step.
+// velocities and angular velocities are sent, once per step.
 #include <cstdint>
 #include <vector>
 

@@ -1,7 +1,7 @@
 // Run under `mpirun -np R`: a 2^10 BCCA compressed for 2×10⁴ steps on R ranks (bricks,
 // ghosts, migration at every rebuild) must end in bitwise the state of the same run in one
-// process — every particle, by id: position, velocity, angular velocity, orientation, force,
-// torque — and every contact, by key: both contact pointers, twist angle, previous normal
+// process — every particle, by id: position, velocity, angular velocity, force, torque — and
+// every contact, by key: both contact pointers, twist angle, previous normal
 // (the springs travel with the particles that cross brick faces). On R > 1 it also requires
 // that particles did migrate and that contacts did straddle a brick face, some of them the
 // periodic face at the same time. Exit 0 when all holds; rank 0 reports.
