@@ -140,7 +140,7 @@ template <class V>
   out.d = d;
   out.x = (law.normal.two_r1 - d) * law.normal.inv_delta0;  // JkrNormalLaw::compression
   // MODEL §4.1 the pointers' turn, from the half-angle series: a lane whose particle turns by
-  // 0.2 rad or more in the step (never in a compression) takes the scalar kernel's sin and cos.
+  // 0.2 rad or more in the step (none seen in a compression) takes the scalar kernel's sin and cos.
   const V h2_a = 0.25 * dot(in.w_a, in.w_a) * in.dt * in.dt, h2_b = 0.25 * dot(in.w_b, in.w_b) * in.dt * in.dt;
   // MODEL §2 breaking and the table's range; the negated compare also catches NaN.
   out.scalar = !(out.x >= jkr::x_break && out.x <= table.x_max() && h2_a < kSmallHalfAngle2 && h2_b < kSmallHalfAngle2);
