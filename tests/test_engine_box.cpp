@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
+#include <random>
 #include <set>
 #include <stdexcept>
 #include <utility>
@@ -152,6 +154,66 @@ TEST_CASE("1 thread vs 2 threads: bitwise identical after 1e4 steps of a compres
   CHECK(one.sums().virial_jkr == two.sums().virial_jkr);
   CHECK(one.dissipation().total() == two.dissipation().total());
   CHECK(one.contacts().size() > 1023);  // the compression has made new contacts
+}
+
+TEST_CASE("Domain::sum_blocks with a thread split: any shares give the even split's sums bit for bit") {
+  // Terms of very different sizes, so the order of the additions shows in the last bits.
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(-30, 30);
+  std::vector<double> v(100003);
+  for (auto& x : v) x = std::exp(u(rng)) * (u(rng) < 0 ? -1 : 1);
+  struct Sum {
+    double x = 0;
+    Sum& operator+=(const Sum& o) { x += o.x; return *this; }
+  };
+  const auto block = [&](std::int64_t begin, std::int64_t end) {
+    Sum s;
+    for (std::int64_t k = begin; k < end; ++k) s.x += v[static_cast<std::size_t>(k)];
+    return s;
+  };
+  const Domain dom(PeriodicBox{1.0, 1e-5, 1.0}, 1.0, 0);
+  const auto n = static_cast<std::int64_t>(v.size());
+  const int before = omp_get_max_threads();
+  omp_set_num_threads(1);
+  const double serial = dom.sum_blocks(n, Sum{}, block).x;
+  omp_set_num_threads(2);
+  ThreadSplit split;
+  // Taught that thread 1 is nine times slower: it keeps about a tenth of the blocks.
+  for (int k = 0; k < 40; ++k) {
+    split.prepare(2, 390);
+    split.record(0, 1.0 * static_cast<double>(split.bound(1)));
+    split.record(1, 9.0 * static_cast<double>(390 - split.bound(1)));
+    split.update();
+  }
+  split.prepare(2, 390);
+  CHECK(split.bound(1) > 340);
+  CHECK(split.bound(2) == 390);
+  for (int round = 0; round < 20; ++round) {  // the shares now follow the real timings, whatever they are
+    const double balanced = dom.sum_blocks(n, Sum{}, block, &split).x;
+    REQUIRE(std::memcmp(&balanced, &serial, sizeof serial) == 0);
+  }
+  CHECK(dom.sum_blocks(n, Sum{}, block).x == serial);
+  omp_set_num_threads(before);
+}
+
+TEST_CASE("ThreadSplit: the shares move toward the faster thread, smoothed, and cover every block") {
+  ThreadSplit split;
+  split.prepare(2, 100);
+  CHECK(split.bound(0) == 0);
+  CHECK(split.bound(1) == 50);
+  CHECK(split.bound(2) == 100);
+  split.record(0, 1.0);  // 50 blocks in 1 s against 50 in 3 s
+  split.record(1, 3.0);
+  split.update();
+  split.prepare(2, 100);
+  CHECK(split.bound(1) == 55);  // 0.8 × 0.5 + 0.2 × 0.75 = 0.55
+  split.update();               // no timings recorded: nothing learnt
+  split.prepare(2, 100);
+  CHECK(split.bound(1) == 55);
+  split.prepare(3, 7);  // another thread count starts from equal shares
+  CHECK(split.bound(1) == 2);
+  CHECK(split.bound(2) == 5);
+  CHECK(split.bound(3) == 7);
 }
 
 // The contact records (d, x, F_jkr, F_damp) kept only when asked for: the steps between are

@@ -267,7 +267,7 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     s.twist = lanes::stdx::reduce(twist);
     s += rare;
     return s;
-  });
+  }, &dom.contact_split());
 }
 
 }  // namespace

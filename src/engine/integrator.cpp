@@ -76,7 +76,7 @@ KickSums Integrator::second_kick(Particles& p, const Domain& dom, std::size_t n,
       sx += x[k]; sy += y[k]; sz += z[k];
     }
     return KickSums{{vvx, vvy, vvz}, {xvx, xvy, xvz}, {xxx, xxy, xxz}, {svx, svy, svz}, {sx, sy, sz}};
-  });
+  }, &dom.kick_split());
 }
 
 }  // namespace dustdem
