@@ -166,9 +166,11 @@ TEST_CASE("Domain::sum_blocks with a thread split: any shares give the even spli
     double x = 0;
     Sum& operator+=(const Sum& o) { x += o.x; return *this; }
   };
+  std::vector<int> ran_on(v.size() / Domain::kBlock, -1);  // the thread that summed each block
   const auto block = [&](std::int64_t begin, std::int64_t end) {
     Sum s;
     for (std::int64_t k = begin; k < end; ++k) s.x += v[static_cast<std::size_t>(k)];
+    ran_on[static_cast<std::size_t>(begin / Domain::kBlock)] = omp_get_thread_num();
     return s;
   };
   const Domain dom(PeriodicBox{1.0, 1e-5, 1.0}, 1.0, 0);
@@ -177,6 +179,7 @@ TEST_CASE("Domain::sum_blocks with a thread split: any shares give the even spli
   omp_set_num_threads(1);
   const double serial = dom.sum_blocks(n, Sum{}, block).x;
   omp_set_num_threads(2);
+  REQUIRE(omp_get_max_threads() == 2);
   ThreadSplit split;
   // Taught that thread 1 is nine times slower: it keeps about a tenth of the blocks.
   for (int k = 0; k < 40; ++k) {
@@ -191,6 +194,12 @@ TEST_CASE("Domain::sum_blocks with a thread split: any shares give the even spli
   for (int round = 0; round < 20; ++round) {  // the shares now follow the real timings, whatever they are
     const double balanced = dom.sum_blocks(n, Sum{}, block, &split).x;
     REQUIRE(std::memcmp(&balanced, &serial, sizeof serial) == 0);
+    // Each thread summed exactly its share (update() leaves the bounds that were used).
+    std::size_t elsewhere = 0;
+    for (std::size_t b = 0; b < ran_on.size(); ++b)
+      elsewhere += ran_on[b] != (static_cast<std::int64_t>(b) < split.bound(1) ? 0 : 1);
+    REQUIRE(elsewhere == 0);
+    if (round == 0) CHECK(split.bound(1) > 340);  // the taught shares were used
   }
   CHECK(dom.sum_blocks(n, Sum{}, block).x == serial);
   omp_set_num_threads(before);
@@ -214,6 +223,15 @@ TEST_CASE("ThreadSplit: the shares move toward the faster thread, smoothed, and 
   CHECK(split.bound(1) == 2);
   CHECK(split.bound(2) == 5);
   CHECK(split.bound(3) == 7);
+  // A thread without blocks keeps its share; the others still learn.
+  split.prepare(3, 2);  // bounds 0, 1, 1, 2: thread 1 has none
+  REQUIRE(split.bound(1) == split.bound(2));
+  split.record(0, 1.0);
+  split.record(2, 4.0);
+  split.update();
+  split.prepare(3, 1000);
+  CHECK(split.bound(1) > 333 + 10);               // thread 0, four times faster, gained
+  CHECK(std::abs(split.bound(2) - split.bound(1) - 333) <= 1);  // thread 1 kept its third
 }
 
 // The contact records (d, x, F_jkr, F_damp) kept only when asked for: the steps between are

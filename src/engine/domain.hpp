@@ -34,19 +34,26 @@ class ThreadSplit {
   }
   std::int64_t bound(int t) const { return bounds_[static_cast<std::size_t>(t)]; }
   void record(int t, double seconds) { seconds_[static_cast<std::size_t>(t)] = seconds; }
-  // The next shares: each thread's blocks per second, smoothed.
+  // The next shares: each timed thread's blocks per second, smoothed. A thread that had no
+  // block (or no time) keeps its share; the timed ones divide theirs by speed. Each share is
+  // floored at 0.1/T before the shares are renormalized.
   void update() {
     const std::size_t T = share_.size();
-    std::vector<double> speed(T, 0.0);
-    double total = 0;
+    speed_.assign(T, 0.0);
+    double total_speed = 0, timed_share = 0;
+    std::size_t timed = 0;
     for (std::size_t t = 0; t < T; ++t) {
       const auto items = static_cast<double>(bounds_[t + 1] - bounds_[t]);
-      if (!(seconds_[t] > 0) || items <= 0) return;  // nothing to learn from this pass
-      speed[t] = items / seconds_[t];
-      total += speed[t];
+      if (!(seconds_[t] > 0) || items <= 0) continue;
+      speed_[t] = items / seconds_[t];
+      total_speed += speed_[t];
+      timed_share += share_[t];
+      ++timed;
     }
+    if (timed < 2) return;  // nothing to compare
     for (std::size_t t = 0; t < T; ++t)
-      share_[t] = std::max(0.1 / static_cast<double>(T), (1 - kRate) * share_[t] + kRate * speed[t] / total);
+      if (speed_[t] > 0)
+        share_[t] = std::max(0.1 / static_cast<double>(T), (1 - kRate) * share_[t] + kRate * timed_share * speed_[t] / total_speed);
     double sum = 0;
     for (const double x : share_) sum += x;
     for (double& x : share_) x /= sum;
@@ -54,7 +61,7 @@ class ThreadSplit {
 
  private:
   static constexpr double kRate = 0.2;
-  std::vector<double> share_, seconds_;
+  std::vector<double> share_, seconds_, speed_;
   std::vector<std::int64_t> bounds_;
 };
 
