@@ -34,7 +34,9 @@ struct LaneOutput {
   Vec3Lanes<V> force_a, torque_a, torque_b;
   V d, x, F_jkr, F_damp;
   V roll = 0, slide = 0, twist = 0;  // energy removed by the MODEL §4.5 limits [J]
-  typename V::mask_type moved;       // lanes whose pointers the MODEL §4.5 limits moved
+  typename V::mask_type moved;       // lanes whose pointers the MODEL §4.5 limits moved (the pass
+                                     // stores every pointer; test_simd_kernel compares this with
+                                     // the scalar kernel's Dissipation::pointers_moved)
   typename V::mask_type scalar;      // lanes to redo with the scalar kernel
 };
 

@@ -33,7 +33,8 @@ constexpr double twisting_energy(const Params& p, double phi) { return 0.5 * p.k
 
 struct Dissipation {
   double roll = 0, slide = 0, twist = 0;  // energy removed from each spring this step [J]
-  bool pointers_moved = false;            // a sliding or rolling correction was applied
+  bool pointers_moved = false;            // a sliding or rolling correction was applied (read by
+                                          // the tests: the engine stores the pointers every step)
 };
 
 // True when any spring is past its MODEL §4.5 limit (cheap, squared compares: the common
