@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # tools/paper_runs.sh end to end on a tiny stand-in (N = 64 to phi = 0.03, in a scratch folder):
-#   1. run: starts, finishes, carries the state and the binary, analyses, draws, copies the figures
+#   1. run: starts, finishes, carries the state and its binary, analyses, draws, copies the figures
 #      and CSVs (pressure.csv among them) into the docs folder;
 #   2. on a "fresh machine" (the runs folder deleted): run restores the carried run and binary, sees
 #      it finished and does not resume it again (no new stint in run.log);
@@ -11,7 +11,10 @@
 #      the paper's figures from it into docs/figures;
 #   5. several runs in one command: a finished one is left as it is and the next one is started
 #      and finished; a run stopped by SIGTERM ends the list (the runs after it are not started);
-#      so does a SIGTERM to the script itself, though the run under way then goes on to its end.
+#      so does a SIGTERM to the script itself, though the run under way then goes on to its end;
+#   6. each run keeps the binary it started with: a run started later takes the binary of its day
+#      while a finished one keeps its own, and a run whose binary is lost is refused, not resumed
+#      or drawn with another.
 #   bash tests/test_paper_runs.sh DUSTDEM_BINARY PAPER_RUNS_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$(realpath "$1") tool=$(realpath "$2") scratch=$3
@@ -30,7 +33,7 @@ rc=0; bash "$tool" figures > fig0.out 2>&1 || rc=$?
 bash "$tool" run glass --threads 1 > run1.out 2>&1 || fail "run 1 exited $?: $(tail -3 run1.out)"
 grep -q "glass finished" run1.out || fail "run 1 did not finish: $(tail -3 run1.out)"
 for f in docs/glass/pressure.csv docs/glass/pressure.png docs/glass/fig4_g.png docs/glass/analysis/series.csv docs/glass/timeseries.csv \
-         docs/carry/glass/.carried docs/carry/glass/config.json docs/carry/bin/dustdem docs/carry/bin/COMMIT; do
+         docs/carry/glass/.carried docs/carry/glass/config.json docs/carry/bin/glass/dustdem docs/carry/bin/glass/COMMIT; do
   [ -s "$f" ] || fail "run 1: $f missing"
 done
 grep -q '"cv": 2.9999999999999999e-07' runs/glass/config.json || fail "run 1: glass is not at C_v = 3e-7: $(grep cv runs/glass/config.json)"
@@ -47,7 +50,7 @@ head -1 docs/figures/fig4_g.csv | grep -q glass || fail "figures: fig4_g.csv is 
 rm -rf runs
 bash "$tool" run glass --threads 1 > run2.out 2>&1 || fail "run 2 exited $?: $(tail -3 run2.out)"
 grep -q "carry_run.sh: .* -> glass" run2.out || fail "run 2 did not restore: $(head -3 run2.out)"
-cmp -s docs/carry/bin/dustdem runs/bin/dustdem || fail "run 2 did not take the carried binary"
+cmp -s docs/carry/bin/glass/dustdem runs/bin/glass/dustdem || fail "run 2 did not take the carried binary"
 [ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "run 2 resumed a finished run again"
 
 # 3. A stale local copy (an older checkpoint, or none); list; bad use.
@@ -82,9 +85,24 @@ for bad in run save; do  # an empty name matches no run (nor the blank lines of 
 done
 
 # 5a. Several runs in one command: glass (finished; restored from the carry, not resumed), then
-# ice-cv3e-7 from the start to its end.
+# ice-cv3e-7 from the start to its end. 6a: with a newer binary about (the same one with bytes
+# appended: it runs alike), ice-cv3e-7 takes it and glass keeps its own.
 rm -rf runs/glass
+cp "$dustdem" dustdem-newer && echo "a newer build" >> dustdem-newer
+PAPER_RUNS_TEST_BINARY=$PWD/dustdem-newer
 bash "$tool" run glass ice-cv3e-7 --threads 1 > run5.out 2>&1 || fail "run 5 exited $?: $(tail -3 run5.out)"
+cmp -s runs/bin/glass/dustdem "$dustdem" && cmp -s docs/carry/bin/glass/dustdem "$dustdem" || fail "run 5: glass did not keep its binary"
+cmp -s runs/bin/ice-cv3e-7/dustdem dustdem-newer && cmp -s docs/carry/bin/ice-cv3e-7/dustdem dustdem-newer ||
+  fail "run 5: ice-cv3e-7 did not start with the binary of its day"
+grep -q "dustdem-newer" docs/carry/bin/ice-cv3e-7/COMMIT || fail "run 5: ice-cv3e-7's COMMIT: $(cat docs/carry/bin/ice-cv3e-7/COMMIT)"
+# 6b. A run whose binary is gone, here and in the carry, is refused by run and by figures.
+mv runs/bin/glass glass-bin && mv docs/carry/bin/glass glass-carried-bin
+for cmd in "run glass" figures; do
+  rc=0; bash "$tool" $cmd > lost.out 2>&1 || rc=$?
+  [ "$rc" -eq 1 ] && grep -q "glass has no binary .* only with the binary it started with" lost.out || fail "$cmd without glass's binary: exit $rc: $(tail -2 lost.out)"
+done
+[ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "glass was resumed without its binary"
+mv glass-bin runs/bin/glass && mv glass-carried-bin docs/carry/bin/glass
 [ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "run 5 resumed the finished glass again"
 grep -q "ice-cv3e-7 finished" run5.out && [ -s docs/ice-cv3e-7/pressure.csv ] || fail "run 5 did not finish ice-cv3e-7: $(tail -3 run5.out)"
 # 5b. A run stopped by SIGTERM (dustdem checkpoints and exits 0) ends the list there.
@@ -93,7 +111,7 @@ grep -q "ice-cv3e-7 finished" run5.out && [ -s docs/ice-cv3e-7/pressure.csv ] ||
 compress_pid() {
   local pid caught
   for _ in $(seq 1200); do
-    pid=$(pgrep -f "^$PAPER_RUNS_TEST_DIR/runs/bin/dustdem compress .*-o $1" || true)
+    pid=$(pgrep -f "^$PAPER_RUNS_TEST_DIR/runs/bin/$1/dustdem compress .*-o $1" || true)
     caught=$(awk '/^SigCgt/ {print $2}' "/proc/${pid:-none}/status" 2>/dev/null || true)
     [ -n "$caught" ] && [ $((0x$caught & 0x4000)) -ne 0 ] && { echo "$pid"; return; }
     sleep 0.1
@@ -102,7 +120,7 @@ compress_pid() {
 bash "$tool" run ice-fiducial ice-cv1e-7 --threads 1 > run6.out 2>&1 &
 wrapper=$!
 pid=$(compress_pid ice-fiducial)
-[ -n "$pid" ] && kill -TERM "$pid" || { fail "run 6: no dustdem compress of ice-fiducial to stop"; kill -TERM "$wrapper"; pkill -TERM -f "^$PAPER_RUNS_TEST_DIR/runs/bin/dustdem" || true; }
+[ -n "$pid" ] && kill -TERM "$pid" || { fail "run 6: no dustdem compress of ice-fiducial to stop"; kill -TERM "$wrapper"; pkill -TERM -f "^$PAPER_RUNS_TEST_DIR/runs/bin/.*/dustdem" || true; }
 rc=0; wait "$wrapper" || rc=$?
 [ "$rc" -eq 0 ] || fail "run 6 exited $rc: $(tail -3 run6.out)"
 grep -q "ice-fiducial stopped before phi = 0.03: not started: ice-cv1e-7" run6.out || fail "run 6: $(tail -3 run6.out)"

@@ -10,18 +10,21 @@
 #                                                     # the one before has reached phi = 0.3 (a run stopped
 #                                                     # by SIGTERM, or a SIGTERM to this script, ends the
 #                                                     # list there)
-#   bash tools/paper_runs.sh save RUN                 # carry RUN's state (and the binary) into the tracked folder
+#   bash tools/paper_runs.sh save RUN                 # carry RUN's state (and its binary) into the tracked folder
 #   bash tools/paper_runs.sh list                     # the runs, their settings and where each stands
 #   bash tools/paper_runs.sh figures                  # the paper's figures from every finished run together
 #                                                     # (the fiducial run first), into docs/.../paper-2p14/figures
 #
 # Runs live in runs/paper-2p14/RUN (ignored by git), their carried state in
 # docs/reproduction/paper-2p14/carry/RUN (tools/carry_run.sh), the finished figures and CSVs in
-# docs/reproduction/paper-2p14/RUN. The runs use one binary, runs/paper-2p14/bin/dustdem, carried
-# too (carry/bin): it is built for x86-64-v4 (AVX-512), not -march=native, so that it runs, and
-# gives the same numbers, on any such machine. dustdem continues a run bit for bit on any thread
-# count. The binary is replaced only by a version shown to give the same trajectories bit for bit;
-# bin/COMMIT, the run's history and docs/reproduction/REPRODUCTION.md record the switch.
+# docs/reproduction/paper-2p14/RUN. Each run keeps the binary it started with,
+# runs/paper-2p14/bin/RUN/dustdem, carried too (carry/bin/RUN): built from this checkout when the
+# run starts, for x86-64-v4 (AVX-512), not -march=native, so that it runs, and gives the same
+# numbers, on any such machine. dustdem continues a run bit for bit on any thread count, but two
+# versions need not give the same bits, so a run's binary is replaced only by a version shown to
+# give the same trajectories bit for bit (bin/RUN/COMMIT, the run's history and
+# docs/reproduction/REPRODUCTION.md record the switch); a run started later takes the engine of
+# its day.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -59,34 +62,37 @@ refuse_stale() {
   fi
 }
 
-# The runs' binary: the one in runs/, else the carried one, else built here for $arch.
+# binary RUN: RUN's binary, runs/paper-2p14/bin/RUN/dustdem: the one there, else the carried one,
+# else (for a run not started anywhere) built here for $arch from this checkout.
 binary() {
-  local bin=$work/bin/dustdem
-  if [ ! -x "$bin" ]; then
-    mkdir -p "$work/bin"
-    if [ -x "$carry/bin/dustdem" ]; then
-      cp -p "$carry/bin/dustdem" "$bin.tmp" && cp -p "$carry/bin/COMMIT" "$work/bin/COMMIT"
+  local run=$1 dir=$work/bin/$1
+  if [ ! -x "$dir/dustdem" ]; then
+    mkdir -p "$dir"
+    if [ -x "$carry/bin/$run/dustdem" ]; then
+      cp -p "$carry/bin/$run/dustdem" "$dir/dustdem.tmp" && cp -p "$carry/bin/$run/COMMIT" "$dir/COMMIT"
+    elif [ -e "$work/$run" ] || [ -e "$carry/$run" ]; then
+      die "$run has no binary ($dir/dustdem, $carry/bin/$run/dustdem): a run goes on only with the binary it started with"
     elif [ -n "${PAPER_RUNS_TEST_BINARY:-}" ]; then
-      cp "$PAPER_RUNS_TEST_BINARY" "$bin.tmp" && echo "test binary $PAPER_RUNS_TEST_BINARY" > "$work/bin/COMMIT"
+      cp "$PAPER_RUNS_TEST_BINARY" "$dir/dustdem.tmp" && echo "test binary $PAPER_RUNS_TEST_BINARY" > "$dir/COMMIT"
     else
       cmake -S "$root" -B "$root/build-paper" -DCMAKE_BUILD_TYPE=Release -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch > /dev/null
       cmake --build "$root/build-paper" -j"$(nproc)" --target dustdem > /dev/null
-      cp "$root/build-paper/dustdem" "$bin.tmp"
-      echo "dustdem $("$bin.tmp" --version), commit $(git -C "$root" describe --always --dirty), built $(date -u +%FT%TZ) with $(g++ --version | head -1): -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch" > "$work/bin/COMMIT"
+      cp "$root/build-paper/dustdem" "$dir/dustdem.tmp"
+      echo "dustdem $("$dir/dustdem.tmp" --version), commit $(git -C "$root" describe --always --dirty), built $(date -u +%FT%TZ) with $(g++ --version | head -1): -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch" > "$dir/COMMIT"
     fi
-    mv "$bin.tmp" "$bin"
+    mv "$dir/dustdem.tmp" "$dir/dustdem"
   fi
-  "$bin" --version > /dev/null || die "$bin does not run on this machine (it needs $arch: AVX-512); see docs/reproduction/REPRODUCTION.md"
-  echo "$bin"
+  "$dir/dustdem" --version > /dev/null || die "$dir/dustdem does not run on this machine (it needs $arch: AVX-512); see docs/reproduction/REPRODUCTION.md"
+  echo "$dir/dustdem"
 }
 
-save() {  # save RUN: the run's state, and the binary if the carried one differs
+save() {  # save RUN: the run's state, and its binary if the carried one differs
   bash "$root/tools/carry_run.sh" save "$work/$1" "$carry/$1"
-  mkdir -p "$carry/bin"
-  if ! cmp -s "$work/bin/dustdem" "$carry/bin/dustdem"; then
-    cp -p "$work/bin/dustdem" "$carry/bin/dustdem.tmp" && mv "$carry/bin/dustdem.tmp" "$carry/bin/dustdem"
+  mkdir -p "$carry/bin/$1"
+  if ! cmp -s "$work/bin/$1/dustdem" "$carry/bin/$1/dustdem"; then
+    cp -p "$work/bin/$1/dustdem" "$carry/bin/$1/dustdem.tmp" && mv "$carry/bin/$1/dustdem.tmp" "$carry/bin/$1/dustdem"
   fi
-  cp -p "$work/bin/COMMIT" "$carry/bin/COMMIT"
+  cp -p "$work/bin/$1/COMMIT" "$carry/bin/$1/COMMIT"
 }
 
 # run_one RUN THREADS: start or resume RUN to phi_stop; once it is there carry it, analyse, draw
@@ -97,7 +103,7 @@ run_one() {
   row=$(settings "$name")
   [ -n "$row" ] || { echo "$0: unknown run '$name'" >&2; usage; }
   read -r material cv kn <<< "$row"
-  dustdem=$(binary)
+  dustdem=$(binary "$name")
   mkdir -p "$work" && cd "$work"
   if [ -f "$carry/$name/config.json" ] && [ ! -e "$name" ]; then
     bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
@@ -132,10 +138,10 @@ cmd=$1; shift
 case $cmd in
   list)
     [ $# -eq 0 ] || usage
-    status_bin=$work/bin/dustdem
-    [ -x "$status_bin" ] || status_bin=$root/build/dustdem
     echo "$runs_table" | while read -r name material cv kn; do
       [ -n "$name" ] || continue
+      status_bin=$work/bin/$name/dustdem  # the run's own: a later version's checkpoints may be newer
+      [ -x "$status_bin" ] || status_bin=$root/build/dustdem
       where=""
       [ -f "$work/$name/config.json" ] && where="$(first_line "$status_bin" status "$work/$name" || true)"
       [ -f "$carry/$name/config.json" ] && where="${where:+$where; }carried: checkpoint step $(newest_step "$carry/$name")"
@@ -145,7 +151,7 @@ case $cmd in
   save)
     [ $# -eq 1 ] || usage
     [ -n "$(settings "$1")" ] || { echo "$0: unknown run '$1'" >&2; usage; }
-    [ -x "$work/bin/dustdem" ] || die "$work/bin/dustdem: missing: nothing to carry"
+    [ -x "$work/bin/$1/dustdem" ] || die "$work/bin/$1/dustdem: missing: nothing to carry"
     save "$1" ;;
   run)
     names=() threads=$(nproc)
@@ -178,10 +184,11 @@ case $cmd in
     done ;;
   figures)  # the paper's figures from every finished run on one set of plots, the fiducial run first
     [ $# -eq 0 ] || usage
-    dustdem=$(binary)
     mkdir -p "$work" && cd "$work"
     finished=()
     for name in ice-fiducial $(echo "$runs_table" | awk 'NF && $1 != "ice-fiducial" {print $1}'); do  # the table's order
+      [ -e "$name" ] || [ -f "$carry/$name/config.json" ] || continue
+      dustdem=$(binary "$name")  # each run read by its own
       if [ ! -e "$name" ] && [ -f "$carry/$name/config.json" ]; then  # carried from another machine
         state=$(first_line "$dustdem" status "$carry/$name")
         [[ $state == *": finished"* ]] && bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
