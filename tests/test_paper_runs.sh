@@ -13,8 +13,9 @@
 #      and finished; a run stopped by SIGTERM ends the list (the runs after it are not started);
 #      so does a SIGTERM to the script itself, though the run under way then goes on to its end;
 #   6. each run keeps the binary it started with: a run started later takes the binary of its day
-#      while a finished one keeps its own, and a run whose binary is lost is refused, not resumed
-#      or drawn with another.
+#      while a finished one keeps its own (restored from the carry), a run whose binary is lost is
+#      refused, not resumed or drawn with another, and a run restored from the carry does not take
+#      a different local binary.
 #   bash tests/test_paper_runs.sh DUSTDEM_BINARY PAPER_RUNS_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$(realpath "$1") tool=$(realpath "$2") scratch=$3
@@ -87,7 +88,7 @@ done
 # 5a. Several runs in one command: glass (finished; restored from the carry, not resumed), then
 # ice-cv3e-7 from the start to its end. 6a: with a newer binary about (the same one with bytes
 # appended: it runs alike), ice-cv3e-7 takes it and glass keeps its own.
-rm -rf runs/glass
+rm -rf runs/glass runs/bin/glass  # glass comes back from the carry, its binary too
 cp "$dustdem" dustdem-newer && echo "a newer build" >> dustdem-newer
 PAPER_RUNS_TEST_BINARY=$PWD/dustdem-newer
 bash "$tool" run glass ice-cv3e-7 --threads 1 > run5.out 2>&1 || fail "run 5 exited $?: $(tail -3 run5.out)"
@@ -95,14 +96,26 @@ cmp -s runs/bin/glass/dustdem "$dustdem" && cmp -s docs/carry/bin/glass/dustdem 
 cmp -s runs/bin/ice-cv3e-7/dustdem dustdem-newer && cmp -s docs/carry/bin/ice-cv3e-7/dustdem dustdem-newer ||
   fail "run 5: ice-cv3e-7 did not start with the binary of its day"
 grep -q "dustdem-newer" docs/carry/bin/ice-cv3e-7/COMMIT || fail "run 5: ice-cv3e-7's COMMIT: $(cat docs/carry/bin/ice-cv3e-7/COMMIT)"
-# 6b. A run whose binary is gone, here and in the carry, is refused by run and by figures.
+# 6b. A run whose binary is gone, here and in the carry, is refused by run and by figures, both
+# with the run here and with only its carry (a fresh machine).
 mv runs/bin/glass glass-bin && mv docs/carry/bin/glass glass-carried-bin
-for cmd in "run glass" figures; do
-  rc=0; bash "$tool" $cmd > lost.out 2>&1 || rc=$?
-  [ "$rc" -eq 1 ] && grep -q "glass has no binary .* only with the binary it started with" lost.out || fail "$cmd without glass's binary: exit $rc: $(tail -2 lost.out)"
+for where in here carry; do
+  [ $where = carry ] && mv runs/glass glass-run
+  for cmd in "run glass" figures; do
+    rc=0; bash "$tool" $cmd > lost.out 2>&1 || rc=$?
+    [ "$rc" -eq 1 ] && grep -q "glass has no binary .* only with the binary it started with" lost.out ||
+      fail "$cmd without glass's binary ($where): exit $rc: $(tail -2 lost.out)"
+  done
+  [ ! -e runs/glass ] || [ $where = here ] || fail "glass was restored from the carry without its binary"
 done
+mv glass-run runs/glass && mv glass-bin runs/bin/glass && mv glass-carried-bin docs/carry/bin/glass
 [ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "glass was resumed without its binary"
-mv glass-bin runs/bin/glass && mv glass-carried-bin docs/carry/bin/glass
+# 6c. A run that comes from the carry does not take another local binary than the carried one.
+mv runs/glass glass-run && mv runs/bin/glass glass-bin && mkdir -p runs/bin/glass && cp -p dustdem-newer runs/bin/glass/dustdem
+rc=0; bash "$tool" run glass --threads 1 > other.out 2>&1 || rc=$?
+[ "$rc" -eq 1 ] && grep -q "differs from the carried" other.out || fail "a restored run with another local binary: exit $rc: $(tail -2 other.out)"
+[ ! -e runs/glass ] || fail "glass was restored to run with another binary than its carried one"
+rm -rf runs/bin/glass && mv glass-run runs/glass && mv glass-bin runs/bin/glass
 [ "$(grep -c "machine:" runs/glass/run.log)" -eq "$stints" ] || fail "run 5 resumed the finished glass again"
 grep -q "ice-cv3e-7 finished" run5.out && [ -s docs/ice-cv3e-7/pressure.csv ] || fail "run 5 did not finish ice-cv3e-7: $(tail -3 run5.out)"
 # 5b. A run stopped by SIGTERM (dustdem checkpoints and exits 0) ends the list there.

@@ -26,6 +26,7 @@
 # docs/reproduction/REPRODUCTION.md record the switch); a run started later takes the engine of
 # its day.
 set -euo pipefail
+shopt -s inherit_errexit  # a failure inside $(...) (a build in `binary`) ends the script too
 cd "$(dirname "$0")/.."
 root=$PWD
 
@@ -58,27 +59,41 @@ refuse_stale() {
   [ -f "$carry/$1/config.json" ] && [ -e "$1" ] || return 0
   carried_step=$(newest_step "$carry/$1") local_step=$(newest_step "$1")
   if [ "${carried_step:-0}" -gt "${local_step:-0}" ]; then
-    die "the carried $1 (step $carried_step) is later than $work/$1 (step ${local_step:-none}): move $work/$1 away and run again"
+    die "the carried $1 (step $carried_step) is later than $work/$1 (step ${local_step:-none}): move $work/$1 and $work/bin/$1 away and run again"
   fi
 }
 
 # binary RUN: RUN's binary, runs/paper-2p14/bin/RUN/dustdem: the one there, else the carried one,
-# else (for a run not started anywhere) built here for $arch from this checkout.
+# else (for a run not started anywhere) one built for $arch from the checkout's last commit (HEAD,
+# exported with git archive: uncommitted edits never reach a run). A run restored from the carry
+# takes the carried binary: a different local one is refused.
 binary() {
-  local run=$1 dir=$work/bin/$1
+  local run=$1 dir=$work/bin/$1 head src
+  if [ -x "$dir/dustdem" ] && [ ! -e "$work/$run" ] && [ -x "$carry/bin/$run/dustdem" ] && ! cmp -s "$dir/dustdem" "$carry/bin/$run/dustdem"; then
+    die "$dir/dustdem differs from the carried $carry/bin/$run/dustdem, and $run comes from the carry: move $dir away and run again"
+  fi
   if [ ! -x "$dir/dustdem" ]; then
     mkdir -p "$dir"
     if [ -x "$carry/bin/$run/dustdem" ]; then
-      cp -p "$carry/bin/$run/dustdem" "$dir/dustdem.tmp" && cp -p "$carry/bin/$run/COMMIT" "$dir/COMMIT"
+      cp -p "$carry/bin/$run/dustdem" "$dir/dustdem.tmp" && cp -p "$carry/bin/$run/COMMIT" "$dir/COMMIT" || die "$carry/bin/$run: cannot copy its dustdem and COMMIT"
     elif [ -e "$work/$run" ] || [ -e "$carry/$run" ]; then
-      die "$run has no binary ($dir/dustdem, $carry/bin/$run/dustdem): a run goes on only with the binary it started with"
+      die "$run has no binary ($dir/dustdem, $carry/bin/$run/dustdem): a run goes on only with the binary it started with (a carry made before each run had its own keeps it in $carry/bin/dustdem: copy that and its COMMIT into $carry/bin/$run/)"
     elif [ -n "${PAPER_RUNS_TEST_BINARY:-}" ]; then
       cp "$PAPER_RUNS_TEST_BINARY" "$dir/dustdem.tmp" && echo "test binary $PAPER_RUNS_TEST_BINARY" > "$dir/COMMIT"
     else
-      cmake -S "$root" -B "$root/build-paper" -DCMAKE_BUILD_TYPE=Release -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch > /dev/null
-      cmake --build "$root/build-paper" -j"$(nproc)" --target dustdem > /dev/null
-      cp "$root/build-paper/dustdem" "$dir/dustdem.tmp"
-      echo "dustdem $("$dir/dustdem.tmp" --version), commit $(git -C "$root" describe --always --dirty), built $(date -u +%FT%TZ) with $(g++ --version | head -1): -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch" > "$dir/COMMIT"
+      head=$(git -C "$root" rev-parse --short=12 HEAD) || die "$root: not a git checkout: cannot build a binary for the new run $run"
+      src=$root/build-paper/src-$head
+      mkdir -p "$root/build-paper"
+      (  # one build at a time: two lists may start runs at once
+        flock 9
+        if [ ! -f "$src/CMakeLists.txt" ]; then
+          rm -rf "$src.tmp" && mkdir -p "$src.tmp" && git -C "$root" archive HEAD | tar -x -C "$src.tmp" && mv "$src.tmp" "$src"
+        fi
+        cmake -S "$src" -B "$src/build" -DCMAKE_BUILD_TYPE=Release -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch > /dev/null &&
+          cmake --build "$src/build" -j"$(nproc)" --target dustdem > /dev/null
+      ) 9> "$root/build-paper/.lock" || die "building dustdem at commit $head for $run failed (in $src/build)"
+      cp "$src/build/dustdem" "$dir/dustdem.tmp"
+      echo "dustdem $("$dir/dustdem.tmp" --version), commit $head, built $(date -u +%FT%TZ) with $(g++ --version | head -1): -DDUSTDEM_NATIVE=OFF -DDUSTDEM_ARCH=$arch" > "$dir/COMMIT"
     fi
     mv "$dir/dustdem.tmp" "$dir/dustdem"
   fi
@@ -104,6 +119,7 @@ run_one() {
   [ -n "$row" ] || { echo "$0: unknown run '$name'" >&2; usage; }
   read -r material cv kn <<< "$row"
   dustdem=$(binary "$name")
+  [ -z "${stopped:-}" ] || return 0  # signalled while its binary was being built: start nothing
   mkdir -p "$work" && cd "$work"
   if [ -f "$carry/$name/config.json" ] && [ ! -e "$name" ]; then
     bash "$root/tools/carry_run.sh" restore "$carry/$name" "$name"
@@ -141,6 +157,7 @@ case $cmd in
     echo "$runs_table" | while read -r name material cv kn; do
       [ -n "$name" ] || continue
       status_bin=$work/bin/$name/dustdem  # the run's own: a later version's checkpoints may be newer
+      [ -x "$status_bin" ] || status_bin=$carry/bin/$name/dustdem
       [ -x "$status_bin" ] || status_bin=$root/build/dustdem
       where=""
       [ -f "$work/$name/config.json" ] && where="$(first_line "$status_bin" status "$work/$name" || true)"
