@@ -18,7 +18,7 @@
 # Runs live in runs/paper-2p14/RUN (ignored by git), their carried state in
 # docs/reproduction/paper-2p14/carry/RUN (tools/carry_run.sh), the finished figures and CSVs in
 # docs/reproduction/paper-2p14/RUN. Each run keeps the binary it started with,
-# runs/paper-2p14/bin/RUN/dustdem, carried too (carry/bin/RUN): built from this checkout when the
+# runs/paper-2p14/bin/RUN/dustdem, carried too (carry/bin/RUN): built from the checkout (HEAD) when the
 # run starts, for x86-64-v4 (AVX-512), not -march=native, so that it runs, and gives the same
 # numbers, on any such machine. dustdem continues a run bit for bit on any thread count, but two
 # versions need not give the same bits, so a run's binary is replaced only by a version shown to
