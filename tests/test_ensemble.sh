@@ -8,7 +8,11 @@
 #      is analysed again); a setting dustdem refuses gives FAILED lines and exit 1; other options
 #      into the same setting folder are refused;
 #   4. a longer ensemble sent SIGTERM while it runs: exit 143, both runs checkpointed and not
-#      running; the same command again resumes and finishes both.
+#      running; the same command again resumes and finishes both;
+#   5. --order seeds --keep KEEP with two settings: the runs seed by seed, each finished run's
+#      record in KEEP; OUT deleted, the same command restores every run from KEEP and pools the
+#      same numbers from the kept aggregates; an aggregate, a kept setting or a local unfinished
+#      run that disagree with KEEP are refused.
 #   bash tests/test_ensemble.sh DUSTDEM_BINARY ENSEMBLE_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$1 ensemble=$2 scratch=$3
@@ -107,5 +111,53 @@ bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 3e-6 --kn 0.1 
   --phi-stop 0.03 --jobs 2 --threads 1 > sig2.log 2>&1 || fail "the ensemble after the signal exited $?: $(tail -3 sig2.log)"
 expect sig2.log "2 finished \(0 kept, 2 now\), 2 resumed, 0 stopped before phi_stop, 0 failed" "after the signal"
 
+# 5. Seed by seed, kept in a folder that outlives the output.
+pair() {  # pair OUT LOG [MORE OPTIONS]
+  local o=$1 log=$2
+  shift 2
+  bash "$ensemble" -o "$o" --n 64 --seeds "1 2" --setting "base:--cv 1e-4 --kn 0.1 --average-window 20" \
+    --setting "soft:--cv 1e-4 --kn 0.01 --average-window 20" --phi-stop 0.03 --jobs 1 --threads 1 \
+    --order seeds --keep kept "$@" > "$log" 2>&1
+}
+pair pair pair1.log || fail "the kept ensemble exited $?: $(tail -3 pair1.log)"
+order=$(sed -nE 's/^done +pair\/([a-z]*)\/seed_([0-9]) .*/\1 \2/p' pair1.log | tr '\n' ',')
+[ "$order" = "base 1,soft 1,base 2,soft 2," ] || fail "--order seeds ran '$order', not base 1, soft 1, base 2, soft 2: $(cat pair1.log)"
+for r in base/seed_1 soft/seed_1 base/seed_2 soft/seed_2; do
+  for f in config.json run.log analysis/series.csv analysis/snapshot_stats.csv; do
+    cmp -s "pair/$r/$f" "kept/$r/$f" || fail "--keep: kept/$r/$f is not the run's $f"
+  done
+  [ ! -e "kept/$r/checkpoints" ] || fail "--keep: kept/$r holds checkpoints (only the record is kept)"
+done
+[ -f kept/base/setting.txt ] && cmp -s kept/agg_ice_64_seed1.h5 pair/agg_ice_64_seed1.h5 && cmp -s kept/agg_ice_64_seed2.h5 pair/agg_ice_64_seed2.h5 ||
+  fail "--keep: no setting.txt or not the aggregates in kept/: $(ls kept)"
+cp -r pair/pooled pooled_before
+rm -rf pair
+pair pair pair2.log || fail "the ensemble restored from kept/ exited $?: $(tail -3 pair2.log)"
+[ "$(grep -c "^kept .*(restored from kept/" pair2.log)" -eq 4 ] || fail "not all 4 runs restored from kept/: $(cat pair2.log)"
+expect pair2.log "4 finished \(4 kept, 0 now\)" "restored summary"
+for f in base_pooled.csv soft_pooled.csv base_snapshots_pooled.csv; do
+  cmp -s "pair/pooled/$f" "pooled_before/$f" || fail "the pooled $f of the restored ensemble differs from the one before"
+done
+# A local run that is unfinished while its kept record is finished: refused, not overwritten.
+mv pair/soft/seed_2 soft2_done && mkdir -p pair/soft/seed_2/checkpoints
+rc=0; pair pair pair3.log || rc=$?
+[ $rc -eq 1 ] || fail "a local unfinished run beside a finished kept one: exit $rc, not 1"
+expect pair3.log "^FAILED +pair/soft/seed_2 \(kept in kept/soft/seed_2 as finished, but here unfinished" "unfinished local run"
+rm -rf pair/soft/seed_2 && mv soft2_done pair/soft/seed_2
+cmp -s pair/agg_ice_64_seed1.h5 kept/agg_ice_64_seed1.h5 || fail "the restored ensemble did not take the kept aggregate of seed 1"
+# An aggregate that is not the one the kept runs were made from.
+cp pair/agg_ice_64_seed2.h5 agg2_saved && cp pair/agg_ice_64_seed1.h5 pair/agg_ice_64_seed2.h5
+rc=0; pair pair pair4.log || rc=$?
+[ $rc -eq 1 ] || fail "an aggregate differing from the kept one: exit $rc, not 1"
+expect pair4.log "pair/agg_ice_64_seed2.h5 is not the aggregate the kept runs of seed 2 were made from \(kept/agg_ice_64_seed2.h5\)" "kept aggregate"
+mv agg2_saved pair/agg_ice_64_seed2.h5
+# A kept setting made with other options.
+rc=0
+bash "$ensemble" -o other --n 64 --seeds "1" --setting "base:--cv 2e-4 --kn 0.1" --phi-stop 0.03 --keep kept > other.log 2>&1 || rc=$?
+[ $rc -eq 2 ] && grep -q "the kept kept/base was made with" other.log || fail "other options into kept/base: exit $rc: $(cat other.log)"
+rc=0
+bash "$ensemble" -o same --n 64 --seeds "1" --setting "base:--cv 1e-4" --keep same/. > same.log 2>&1 || rc=$?
+[ $rc -eq 2 ] || fail "--keep the same folder as -o: exit $rc, not 2"
+
 [ $failures -eq 0 ] || { echo "test_ensemble: $failures check(s) failed" >&2; exit 1; }
-echo "test_ensemble: stopped, resumed (identical to a run in one go), kept, refused, signalled and resumed as expected"
+echo "test_ensemble: stopped, resumed (identical to a run in one go), kept, refused, signalled and resumed, and restored from --keep as expected"

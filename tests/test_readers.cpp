@@ -88,6 +88,24 @@ void expect_analyze_refuses(const std::string& run, const std::string& needle) {
 
 }  // namespace
 
+// ---- 2b. byte-identical files -----------------------------------------------------------------
+
+TEST_CASE("the same contents written a second apart give the same bytes (no HDF5 time stamps)") {
+  // tools/ensemble.sh --keep checks that an aggregate made again is the one its kept runs
+  // started from by the file's SHA-256; HDF5's default object time stamps would break that.
+  const auto dir = test_dir("readers_same_bytes");
+  write_aggregate_file(dir + "/a.h5", tiny_aggregate(64), true);
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  write_aggregate_file(dir + "/b.h5", tiny_aggregate(64), true);
+  const auto bytes = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  };
+  const std::string a = bytes(dir + "/a.h5"), b = bytes(dir + "/b.h5");
+  REQUIRE(a.size() > 0);
+  CHECK(a == b);
+}
+
 // ---- 3. snapshots ----------------------------------------------------------------------------
 
 TEST_CASE("snapshot schema 2: checksummed, round trip reads every dataset") {

@@ -2,6 +2,7 @@
 # An ensemble of seeds × settings, run, resumed and pooled (issue 13, item 4).
 #   bash tools/ensemble.sh -o OUT --n N --seeds "1 2 3 4" --setting "NAME:COMPRESS OPTIONS" [--setting ...]
 #        [--material ice] [--phi-stop 0.3] [--jobs 2] [--threads 1] [--max-steps 0]
+#        [--order settings|seeds] [--keep KEEP]
 # e.g. --setting "base:--cv 3e-7 --kn 0.1" --setting "kn001:--cv 3e-7 --kn 0.01".
 # Per seed one aggregate OUT/agg_<material>_<N>_seed<S>.h5; per (setting, seed) one run directory
 # OUT/<setting>/seed_<S>/ (its console output beside it in seed_<S>.out). A run whose run.log says
@@ -12,17 +13,27 @@
 # exit 0); no further run is started, and the script waits for them and exits 143 (130 for
 # SIGINT) without pooling. Re-running the same command
 # goes on where it stopped. At the end: tools/ensemble_pool.py OUT (OUT/pooled/).
+# --order: the runs setting by setting (settings, the default: every seed of the first setting,
+# then the next) or seed by seed (seeds: every setting of seed 1, then seed 2, ...), so that
+# a paired comparison (tools/ensemble_compare.py) gains a whole pair at a time.
+# --keep KEEP: a folder that outlives OUT (one tracked by git: OUT is lost with its machine).
+# Each finished run's record (config.json, run.log, analysis/series.csv and snapshot_stats.csv:
+# what pooling and comparing read) is copied to KEEP/<setting>/seed_<S>/, with setting.txt,
+# and each aggregate to KEEP/. A run that OUT lacks and KEEP holds is restored from KEEP and
+# kept, and a missing aggregate is taken from KEEP, not made again (a variant must start from its
+# base run's aggregate, whatever generator version runs later); one in OUT that differs from the
+# kept one is refused.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)  # paths given (-o, DUSTDEM_BUILD_DIR) stay the caller's
 me=ensemble.sh
-out="" n="" seeds="" material=ice phi_stop=0.3 jobs=2 threads=1 max_steps=0
+out="" n="" seeds="" material=ice phi_stop=0.3 jobs=2 threads=1 max_steps=0 order=settings keep=""
 settings=()
 while [ $# -gt 0 ]; do
   [ $# -ge 2 ] || { echo "$me: option '$1' needs a value" >&2; exit 2; }
   case "$1" in
     -o|--output) out=$2 ;; --n) n=$2 ;; --seeds) seeds=$2 ;; --material) material=$2 ;;
     --setting) settings+=("$2") ;; --phi-stop) phi_stop=$2 ;; --jobs) jobs=$2 ;;
-    --threads) threads=$2 ;; --max-steps) max_steps=$2 ;;
+    --threads) threads=$2 ;; --max-steps) max_steps=$2 ;; --order) order=$2 ;; --keep) keep=$2 ;;
     *) echo "$me: unknown option '$1'" >&2; exit 2 ;;
   esac
   shift 2
@@ -39,6 +50,8 @@ done
 [[ $jobs =~ ^[1-9][0-9]*$ ]] || { echo "$me: --jobs must be a positive integer, got '$jobs'" >&2; exit 2; }
 [[ $threads =~ ^[1-9][0-9]*$ ]] || { echo "$me: --threads must be a positive integer, got '$threads'" >&2; exit 2; }
 [[ $max_steps =~ ^[0-9]+$ ]] || { echo "$me: --max-steps must be a non-negative integer, got '$max_steps'" >&2; exit 2; }
+[ "$order" = settings ] || [ "$order" = seeds ] || { echo "$me: --order must be 'settings' or 'seeds', got '$order'" >&2; exit 2; }
+[ -z "$keep" ] || [ "$(realpath -m "$keep")" != "$(realpath -m "$out")" ] || { echo "$me: --keep must be another folder than -o" >&2; exit 2; }
 [ ${#settings[@]} -gt 0 ] || { echo "$me: at least one --setting NAME:OPTIONS is required" >&2; exit 2; }
 declare -A setting_args=()
 names=()
@@ -71,6 +84,15 @@ for name in "${names[@]}"; do
   else
     echo "$stamp" > "$out/$name/setting.txt"
   fi
+  if [ -n "$keep" ]; then
+    mkdir -p "$keep/$name"
+    if [ -f "$keep/$name/setting.txt" ]; then
+      [ "$(cat "$keep/$name/setting.txt")" = "$stamp" ] || {
+        echo "$me: the kept $keep/$name was made with '$(cat "$keep/$name/setting.txt")', not '$stamp'; use another --keep or setting name" >&2; exit 2; }
+    else
+      echo "$stamp" > "$keep/$name/setting.txt"
+    fi
+  fi
 done
 
 declare -A running=()   # pid -> "NAME SEED"
@@ -87,13 +109,40 @@ trap 'on_signal 130' INT
 for seed in $seeds; do
   [ $stop -eq 0 ] || break
   agg=$out/agg_${material}_${n}_seed$seed.h5
+  # A kept aggregate is the one its kept runs started from: it is used, not made again.
+  if [ ! -f "$agg" ] && [ -n "$keep" ] && [ -f "$keep/$(basename "$agg")" ]; then
+    { cp "$keep/$(basename "$agg")" "$agg.tmp.h5" && mv "$agg.tmp.h5" "$agg"; } || { echo "$me: cannot copy the kept aggregate into $agg" >&2; exit 1; }
+  fi
   if [ ! -f "$agg" ]; then
     "$dustdem" --log-level warn aggregate --n "$n" --seed "$seed" --material "$material" -o "$agg.tmp.h5" --force
     mv "$agg.tmp.h5" "$agg"
   fi
+  if [ -n "$keep" ]; then
+    kept_agg=$keep/$(basename "$agg")
+    if [ ! -f "$kept_agg" ]; then
+      { cp "$agg" "$kept_agg.tmp" && mv "$kept_agg.tmp" "$kept_agg"; } || { echo "$me: cannot copy $agg into $keep" >&2; exit 1; }
+    elif ! cmp -s "$agg" "$kept_agg"; then
+      echo "$me: $agg is not the aggregate the kept runs of seed $seed were made from ($kept_agg): move $agg away to use the kept one" >&2; exit 1
+    fi
+  fi
 done
 
 finished() { [ -f "$1/run.log" ] && grep -q "reached phi_stop" "$1/run.log"; }
+
+# The record of a finished run: what pooling and comparing read, and what says how it was made.
+kept_files="config.json run.log analysis/series.csv analysis/snapshot_stats.csv"
+# keep_copy FROM TO: the record from one run folder into another, each file under a temporary
+# name first, so that a cut copy is never taken for a finished run (run.log, which marks it
+# finished, goes last).
+keep_copy() {
+  local f
+  mkdir -p "$2/analysis" || return 1
+  for f in $kept_files; do
+    [ "$f" = run.log ] && continue
+    cp "$1/$f" "$2/$f.tmp" && mv "$2/$f.tmp" "$2/$f" || return 1
+  done
+  cp "$1/run.log" "$2/run.log.tmp" && mv "$2/run.log.tmp" "$2/run.log"
+}
 
 # run_one NAME SEED: one run, in the background. Exit status: 10 kept, 11 started and
 # finished, 12 resumed and finished, 13 started and stopped before phi_stop, 14 resumed and
@@ -106,10 +155,21 @@ run_one() {
   # Set before dustdem starts, so that no SIGTERM can end this shell and leave dustdem behind.
   trap 'stopped=1; [ -z "$child" ] || kill -TERM "$child" 2>/dev/null' TERM
   [ $stopped -eq 0 ] || { echo "stopped  $dir (signal before it started)"; return 13; }
+  local kept=${keep:+$keep/$name/seed_$seed}
+  if [ -n "$kept" ] && ! finished "$dir" && finished "$kept"; then
+    if [ -e "$dir" ]; then
+      echo "FAILED   $dir (kept in $kept as finished, but here unfinished: move $dir away to restore it)"; return 1
+    fi
+    keep_copy "$kept" "$dir" || { echo "FAILED   $dir (cannot restore it from $kept)"; return 1; }
+    echo "kept     $dir (restored from $kept)"; return 10
+  fi
   if finished "$dir"; then
     # A run that finished while its analysis was cut short (a signal) is analysed now.
     if [ ! -f "$dir/analysis/series.csv" ] && ! "$dustdem" --log-level warn analyze "$dir" >> "$dir.out" 2>&1; then
       echo "FAILED   $dir (kept; analyze): $(tail -n 1 "$dir.out")"; return 1
+    fi
+    if [ -n "$kept" ] && ! finished "$kept"; then
+      keep_copy "$dir" "$kept" || { echo "FAILED   $dir (kept; cannot copy its record to $kept)"; return 1; }
     fi
     echo "kept     $dir (reached phi_stop before)"; return 10
   fi
@@ -136,6 +196,9 @@ run_one() {
     echo "FAILED   $dir (analyze): $(tail -n 1 "$dir.out")"; return 1
   fi
   if finished "$dir"; then
+    if [ -n "$kept" ]; then
+      keep_copy "$dir" "$kept" || { echo "FAILED   $dir (finished; cannot copy its record to $kept)"; return 1; }
+    fi
     echo "done     $dir ($how, reached phi_stop = $phi_stop, analysed)"; return $([ $how = started ] && echo 11 || echo 12)
   fi
   local limit
@@ -159,18 +222,22 @@ reap() {
   counts[$rc]=$((counts[$rc] + 1))
 }
 
+# The runs in the order asked for: "NAME SEED" per line.
+plan=$(if [ "$order" = settings ]; then
+         for name in "${names[@]}"; do for seed in $seeds; do echo "$name $seed"; done; done
+       else
+         for seed in $seeds; do for name in "${names[@]}"; do echo "$name $seed"; done; done
+       fi)
 start=$(date +%s)
 total=0
-for name in "${names[@]}"; do
-  for seed in $seeds; do
-    while [ ${#running[@]} -ge "$jobs" ]; do reap; done
-    [ $stop -eq 0 ] || break 2
-    run_one "$name" "$seed" &
-    running[$!]="$name $seed"
-    [ $stop -eq 0 ] || kill -TERM $! 2>/dev/null || true  # a signal between the start and the line above
-    total=$((total + 1))
-  done
-done
+while read -r name seed; do
+  while [ ${#running[@]} -ge "$jobs" ]; do reap; done
+  [ $stop -eq 0 ] || break
+  run_one "$name" "$seed" < /dev/null &
+  running[$!]="$name $seed"
+  [ $stop -eq 0 ] || kill -TERM $! 2>/dev/null || true  # a signal between the start and the line above
+  total=$((total + 1))
+done <<< "$plan"
 while [ ${#running[@]} -gt 0 ]; do reap; done
 
 fin=$((counts[10] + counts[11] + counts[12]))

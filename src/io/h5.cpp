@@ -43,7 +43,7 @@ File File::create(const std::string& path) {
     throw std::runtime_error(fmt::format("{}: cannot set up an in-memory HDF5 file", path));
   // A user block for the whole-file seal (io/file_seal.hpp).
   Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-  if (fcpl.id() < 0 || H5Pset_userblock(fcpl.id(), kSealBytes) < 0)
+  if (fcpl.id() < 0 || H5Pset_userblock(fcpl.id(), kSealBytes) < 0 || H5Pset_obj_track_times(fcpl.id(), false) < 0)
     throw std::runtime_error(fmt::format("{}: cannot set up the HDF5 user block", path));
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id(), fapl.id());
   if (id < 0) throw std::runtime_error(fmt::format("{}: cannot create HDF5 file", path));
@@ -92,9 +92,20 @@ void File::save() const {
   unsaved_ = false;
 }
 
+namespace {
+// HDF5 stamps each object with its creation time by default; without the stamps the same
+// contents give the same bytes (a file's checksum then says whether two runs wrote the same).
+Handle untimed(hid_t plist_class) {
+  Handle plist(H5Pcreate(plist_class), H5Pclose);
+  if (plist.id() < 0 || H5Pset_obj_track_times(plist.id(), false) < 0) throw std::runtime_error("cannot set up an HDF5 property list");
+  return plist;
+}
+}  // namespace
+
 void File::create_group(const std::string& name) const {
   unsaved_ = in_memory_;
-  const hid_t g = H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  const Handle gcpl = untimed(H5P_GROUP_CREATE);
+  const hid_t g = H5Gcreate2(id(), name.c_str(), H5P_DEFAULT, gcpl.id(), H5P_DEFAULT);
   if (g < 0) fail(fmt::format("cannot create group '{}'", name));
   H5Gclose(g);
 }
@@ -120,7 +131,8 @@ namespace {
 void write_raw(const File& f, const std::string& name, hid_t type, const void* data, std::size_t rows, std::size_t cols) {
   const hsize_t dims[2] = {rows, cols};
   Handle space(H5Screate_simple(cols == 1 ? 1 : 2, dims, nullptr), H5Sclose);
-  Handle set(H5Dcreate2(f.id(), name.c_str(), type, space.id(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  const Handle dcpl = untimed(H5P_DATASET_CREATE);
+  Handle set(H5Dcreate2(f.id(), name.c_str(), type, space.id(), H5P_DEFAULT, dcpl.id(), H5P_DEFAULT), H5Dclose);
   if (set.id() < 0 || (rows > 0 && H5Dwrite(set.id(), type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) < 0))
     throw std::runtime_error(fmt::format("{}: cannot write dataset '{}'", f.path(), name));
 }
