@@ -7,12 +7,16 @@
 #   3. the same command again: both kept, their files untouched (a kept run without its analysis
 #      is analysed again); a setting dustdem refuses gives FAILED lines and exit 1; other options
 #      into the same setting folder are refused;
-#   4. a longer ensemble sent SIGTERM while it runs: exit 143, both runs checkpointed and not
-#      running; the same command again resumes and finishes both;
+#   4. a longer ensemble sent SIGTERM while it runs: exit 143, both runs checkpointed, carried to
+#      --keep and not running; the same command again resumes and finishes both;
 #   5. --order seeds --keep KEEP with two settings: the runs seed by seed, each finished run's
 #      record in KEEP; OUT deleted, the same command restores every run from KEEP and pools the
 #      same numbers from the kept aggregates; an aggregate, a kept setting or a local unfinished
-#      run that disagree with KEEP are refused.
+#      run that disagree with KEEP are refused;
+#   6. --keep with runs stopped before phi_stop: each carried to KEEP/<setting>/seed_<S>.carry/ and
+#      its carry updated as it goes on; a local copy older than the carry is refused; with OUT
+#      deleted the carry is restored and resumed to the end, the same bit for bit as the run in
+#      one go, and the carry is gone.
 #   bash tests/test_ensemble.sh DUSTDEM_BINARY ENSEMBLE_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$1 ensemble=$2 scratch=$3
@@ -86,7 +90,7 @@ bash "$ensemble" -o ens --n 64 --seeds "1 2" --setting "base:--cv 2e-4 --kn 0.1"
 # 4. SIGTERM while running (C_v 3e-6: about 380 000 steps a run, a few seconds even on a fast idle
 #    core; at C_v 1e-5 a run took 1 s on the Intel VM and finished before the signal).
 bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 3e-6 --kn 0.1 --average-window 200" \
-  --phi-stop 0.03 --jobs 2 --threads 1 > sig1.log 2>&1 &
+  --phi-stop 0.03 --jobs 2 --threads 1 --keep sigkept > sig1.log 2>&1 &
 pid=$!
 # Wait until both runs are logging (dustdem has its signal handlers by then).
 for _ in $(seq 100); do
@@ -97,7 +101,8 @@ sleep 0.2
 kill -TERM $pid
 rc=0; wait $pid || rc=$?
 [ $rc -eq 143 ] || fail "the signalled ensemble exited $rc, not 143: $(cat sig1.log)"
-expect sig1.log "^stopped +sig/slow/seed_1 \(started; signal, checkpoint written\)" "signal, seed 1"
+expect sig1.log "^stopped +sig/slow/seed_1 \(started; signal, checkpoint written, carried\)" "signal, seed 1"
+[ -f sigkept/slow/seed_1.carry/.carried ] && [ -f sigkept/slow/seed_2.carry/.carried ] || fail "signal: the stopped runs were not carried to sigkept/"
 expect sig1.log "^stopped +sig/slow/seed_2 \(started; signal" "signal, seed 2"
 expect sig1.log "stopped by a signal; run the same command again" "signal message"
 expect sig1.log "2 of 2 run\(s\) in [0-9]+ s: 0 finished \(0 kept, 0 now\), 0 resumed, 2 stopped before phi_stop, 0 failed" "signal summary"
@@ -108,8 +113,10 @@ for s in 1 2; do
   grep -q "^sig/slow/seed_$s: stopped" status_$s.log || fail "signal: seed $s not stopped: $(cat status_$s.log)"
 done
 bash "$ensemble" -o sig --n 64 --seeds "1 2" --setting "slow:--cv 3e-6 --kn 0.1 --average-window 200" \
-  --phi-stop 0.03 --jobs 2 --threads 1 > sig2.log 2>&1 || fail "the ensemble after the signal exited $?: $(tail -3 sig2.log)"
+  --phi-stop 0.03 --jobs 2 --threads 1 --keep sigkept > sig2.log 2>&1 || fail "the ensemble after the signal exited $?: $(tail -3 sig2.log)"
 expect sig2.log "2 finished \(0 kept, 2 now\), 2 resumed, 0 stopped before phi_stop, 0 failed" "after the signal"
+[ ! -e sigkept/slow/seed_1.carry ] && [ ! -e sigkept/slow/seed_2.carry ] && [ -f sigkept/slow/seed_1/run.log ] ||
+  fail "after the signal: the carries are still there, or no finished record in sigkept/"
 
 # 5. Seed by seed, kept in a folder that outlives the output.
 pair() {  # pair OUT LOG [MORE OPTIONS]
@@ -159,5 +166,39 @@ rc=0
 bash "$ensemble" -o same --n 64 --seeds "1" --setting "base:--cv 1e-4" --keep same/. > same.log 2>&1 || rc=$?
 [ $rc -eq 2 ] || fail "--keep the same folder as -o: exit $rc, not 2"
 
+# 6. Unfinished runs carried in KEEP, and resumed from there on "another machine".
+carry() {  # carry OUT LOG [MORE OPTIONS]
+  local o=$1 log=$2
+  shift 2
+  bash "$ensemble" -o "$o" --n 64 --seeds "1 2" --setting "base:--cv 1e-4 --kn 0.1 --average-window 20" \
+    --phi-stop 0.03 --jobs 2 --threads 1 --keep ckept "$@" > "$log" 2>&1
+}
+carry c c1.log --max-steps 3000 || fail "the carried ensemble, part 1, exited $?: $(tail -3 c1.log)"
+expect c1.log "^stopped +c/base/seed_1 \(started; stopped at the step limit 3000, phi = 0\.[0-9]+; analysed; carried\)$" "carried at 3000"
+[ -f ckept/base/seed_1.carry/.carried ] && [ "$(bash "$(dirname "$ensemble")/carry_run.sh" step ckept/base/seed_1.carry)" = 3000 ] ||
+  fail "no carry at step 3000 in ckept/base/seed_1.carry: $(ls -a ckept/base/seed_1.carry 2>&1)"
+cp -r c/base/seed_1 seed1_at_3000
+carry c c2.log --max-steps 6000 || fail "the carried ensemble, part 2, exited $?: $(tail -3 c2.log)"
+expect c2.log "^stopped +c/base/seed_1 \(resumed; stopped at the step limit 6000, .*; carried\)$" "carried at 6000"
+[ "$(bash "$(dirname "$ensemble")/carry_run.sh" step ckept/base/seed_1.carry)" = 6000 ] || fail "the carry was not brought to step 6000"
+# A local copy older than the carry (a stale machine): refused, left as it is.
+rm -rf c/base/seed_1 && cp -r seed1_at_3000 c/base/seed_1
+rc=0; carry c c3.log || rc=$?
+[ $rc -eq 1 ] || fail "a local run older than its carry: exit $rc, not 1"
+expect c3.log "^FAILED +c/base/seed_1 \(carried in ckept/base/seed_1.carry at step 6000, here at step 3000: move" "stale local run"
+# Seed 2, not stale, went on from its own state to the end.
+expect c3.log "^done +c/base/seed_2 \(resumed, reached phi_stop = 0.03, analysed\)" "seed 2 beside the stale seed 1"
+cmp -s c/base/seed_2/timeseries.csv whole/base/seed_2/timeseries.csv || fail "seed 2, stopped twice and carried, differs from the run in one go"
+[ ! -e ckept/base/seed_2.carry ] || fail "seed 2: the carry is still there after the run finished"
+# Another machine: OUT is gone; the carry is restored, resumed to the end, and removed.
+rm -rf c
+carry c c4.log || fail "the ensemble restored from the carry exited $?: $(tail -3 c4.log)"
+expect c4.log "^done +c/base/seed_1 \(resumed, reached phi_stop = 0.03, analysed\)" "resumed from the carry"
+expect c4.log "^kept +c/base/seed_2 \(restored from ckept/base/seed_2\)" "seed 2 restored as finished"
+cmp -s c/base/seed_1/timeseries.csv whole/base/seed_1/timeseries.csv ||
+  fail "the run resumed from its carry differs from the run in one go (timeseries.csv)"
+[ ! -e ckept/base/seed_1.carry ] || fail "the carry is still there after the run finished"
+cmp -s c/base/seed_1/run.log ckept/base/seed_1/run.log || fail "the finished run's record is not in ckept/base/seed_1"
+
 [ $failures -eq 0 ] || { echo "test_ensemble: $failures check(s) failed" >&2; exit 1; }
-echo "test_ensemble: stopped, resumed (identical to a run in one go), kept, refused, signalled and resumed, and restored from --keep as expected"
+echo "test_ensemble: stopped, resumed (identical to a run in one go), kept, refused, signalled and resumed, restored from --keep and carried unfinished as expected"

@@ -22,7 +22,10 @@
 # and each aggregate to KEEP/. A run that OUT lacks and KEEP holds is restored from KEEP and
 # kept, and a missing aggregate is taken from KEEP, not made again (a variant must start from its
 # base run's aggregate, whatever generator version runs later); one in OUT that differs from the
-# kept one is refused.
+# kept one is refused. A run stopped before phi_stop (a signal, --max-steps) is carried whole
+# (tools/carry_run.sh: its newest checkpoint, CSVs and snapshots) to KEEP/<setting>/seed_<S>.carry/;
+# where OUT lacks it, it is restored from there and resumed, bit for bit; the carry is removed
+# when the run finishes. A local copy older than its carry is refused.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)  # paths given (-o, DUSTDEM_BUILD_DIR) stay the caller's
 me=ensemble.sh
@@ -144,6 +147,13 @@ keep_copy() {
   cp "$1/run.log" "$2/run.log.tmp" && mv "$2/run.log.tmp" "$2/run.log"
 }
 
+# carry_unfinished DIR CARRY: a stopped run's resumable state (tools/carry_run.sh) into CARRY,
+# for another machine to go on from; nothing without --keep or without a checkpoint.
+carry_unfinished() {
+  [ -n "$2" ] && [ -n "$(ls "$1"/checkpoints/ckpt_*.h5 2>/dev/null)" ] || return 0
+  bash "$root/tools/carry_run.sh" save "$1" "$2" >> "$1.out" 2>&1
+}
+
 # run_one NAME SEED: one run, in the background. Exit status: 10 kept, 11 started and
 # finished, 12 resumed and finished, 13 started and stopped before phi_stop, 14 resumed and
 # stopped, 1 failed. dustdem runs as its own background child so that the TERM trap can pass
@@ -163,6 +173,18 @@ run_one() {
     keep_copy "$kept" "$dir" || { echo "FAILED   $dir (cannot restore it from $kept)"; return 1; }
     echo "kept     $dir (restored from $kept)"; return 10
   fi
+  # An unfinished run carried in KEEP (stopped on another machine) goes on from its carry.
+  local carried=${kept:+$kept.carry}
+  if [ -n "$carried" ] && [ -f "$carried/.carried" ] && ! finished "$dir"; then
+    local carried_step local_step
+    carried_step=$(bash "$root/tools/carry_run.sh" step "$carried") local_step=$(bash "$root/tools/carry_run.sh" step "$dir")
+    if [ ! -e "$dir" ]; then
+      bash "$root/tools/carry_run.sh" restore "$carried" "$dir" >> "$dir.out" 2>&1 ||
+        { echo "FAILED   $dir (cannot restore it from $carried: $(tail -n 1 "$dir.out"))"; return 1; }
+    elif [ "${carried_step:-0}" -gt "${local_step:-0}" ]; then
+      echo "FAILED   $dir (carried in $carried at step $carried_step, here at step ${local_step:-none}: move $dir away to go on from the carry)"; return 1
+    fi
+  fi
   if finished "$dir"; then
     # A run that finished while its analysis was cut short (a signal) is analysed now.
     if [ ! -f "$dir/analysis/series.csv" ] && ! "$dustdem" --log-level warn analyze "$dir" >> "$dir.out" 2>&1; then
@@ -171,6 +193,7 @@ run_one() {
     if [ -n "$kept" ] && ! finished "$kept"; then
       keep_copy "$dir" "$kept" || { echo "FAILED   $dir (kept; cannot copy its record to $kept)"; return 1; }
     fi
+    [ -z "$carried" ] || rm -rf "$carried"
     echo "kept     $dir (reached phi_stop before)"; return 10
   fi
   # No --log-level warn for compress and resume: run.log gets the console's level, and the
@@ -191,19 +214,24 @@ run_one() {
     kill -0 $child 2>/dev/null || break  # a trap ended the wait, not the run: wait again
   done
   if [ $rc -ne 0 ]; then echo "FAILED   $dir ($how, exit $rc): $(tail -n 1 "$dir.out")"; return 1; fi
-  if [ $stopped -eq 1 ]; then echo "stopped  $dir ($how; signal, checkpoint written)"; return $([ $how = started ] && echo 13 || echo 14); fi
+  if [ $stopped -eq 1 ]; then
+    carry_unfinished "$dir" "$carried" || { echo "FAILED   $dir ($how; signal, checkpoint written, not carried: $(tail -n 1 "$dir.out"))"; return 1; }
+    echo "stopped  $dir ($how; signal, checkpoint written${carried:+, carried})"; return $([ $how = started ] && echo 13 || echo 14)
+  fi
   if ! "$dustdem" --log-level warn analyze "$dir" >> "$dir.out" 2>&1; then
     echo "FAILED   $dir (analyze): $(tail -n 1 "$dir.out")"; return 1
   fi
   if finished "$dir"; then
     if [ -n "$kept" ]; then
       keep_copy "$dir" "$kept" || { echo "FAILED   $dir (finished; cannot copy its record to $kept)"; return 1; }
+      rm -rf "$carried"
     fi
     echo "done     $dir ($how, reached phi_stop = $phi_stop, analysed)"; return $([ $how = started ] && echo 11 || echo 12)
   fi
   local limit
   limit=$(sed -n 's/.*\(stopped at the step limit [0-9]*\) (\(phi = [0-9.]*\)).*/\1, \2/p' "$dir/run.log" | tail -n 1)
-  echo "stopped  $dir ($how; ${limit:-stopped before phi_stop}; analysed)"
+  carry_unfinished "$dir" "$carried" || { echo "FAILED   $dir ($how; ${limit:-stopped before phi_stop}; not carried: $(tail -n 1 "$dir.out"))"; return 1; }
+  echo "stopped  $dir ($how; ${limit:-stopped before phi_stop}; analysed${carried:+; carried})"
   return $([ $how = started ] && echo 13 || echo 14)
 }
 
@@ -213,7 +241,8 @@ declare -A counts=([10]=0 [11]=0 [12]=0 [13]=0 [14]=0 [1]=0)
 reap() {
   local pid="" rc=0
   wait -n -p pid || rc=$?
-  [ -n "$pid" ] || return 0  # the wait was ended by a signal; the trap did the rest
+  # The wait was ended by a signal (the trap did the rest); bash may then leave pid unset.
+  [ -n "${pid:-}" ] || return 0
   # A signal that ends the wait leaves bash's `wait -n -p` naming a job that still runs, with
   # status 128 + signal: not its end (a job that did end is gone, and kill -0 fails).
   if [ $rc -gt 128 ] && kill -0 "$pid" 2>/dev/null; then return 0; fi
