@@ -46,6 +46,7 @@ for s in 1 2; do
   [ -s ens/base/seed_$s/analysis/series.csv ] || fail "run 1: seed $s not analysed"
 done
 [ -s ens/pooled/base_pooled.csv ] || fail "run 1: not pooled"
+[ -z "$(find . -name '*.carry')" ] || fail "run 1: a carry was made without --keep: $(find . -name '*.carry')"
 
 # 2. Resumed to the end; the same as the ensemble run in one go.
 ens ens run2.log || fail "run 2 exited $?: $(tail -3 run2.log)"
@@ -139,6 +140,14 @@ done
   fail "--keep: no setting.txt or not the aggregates in kept/: $(ls kept)"
 cp -r pair/pooled pooled_before
 rm -rf pair
+# The aggregate is taken from KEEP, not made again: a marked kept file (seed 2's in seed 1's
+# place) must arrive in OUT as it is. (The real one goes back before the runs are compared.)
+cp kept/agg_ice_64_seed1.h5 agg1_saved && cp kept/agg_ice_64_seed2.h5 kept/agg_ice_64_seed1.h5
+bash "$ensemble" -o pair --n 64 --seeds "1" --setting "base:--cv 1e-4 --kn 0.1 --average-window 20" \
+  --phi-stop 0.03 --jobs 1 --threads 1 --order seeds --keep kept > pair_agg.log 2>&1 || true
+cmp -s pair/agg_ice_64_seed1.h5 kept/agg_ice_64_seed2.h5 || fail "the aggregate in OUT was made again, not taken from kept/"
+mv agg1_saved kept/agg_ice_64_seed1.h5
+rm -rf pair
 pair pair pair2.log || fail "the ensemble restored from kept/ exited $?: $(tail -3 pair2.log)"
 [ "$(grep -c "^kept .*(restored from kept/" pair2.log)" -eq 4 ] || fail "not all 4 runs restored from kept/: $(cat pair2.log)"
 expect pair2.log "4 finished \(4 kept, 0 now\)" "restored summary"
@@ -161,10 +170,19 @@ mv agg2_saved pair/agg_ice_64_seed2.h5
 # A kept setting made with other options.
 rc=0
 bash "$ensemble" -o other --n 64 --seeds "1" --setting "base:--cv 2e-4 --kn 0.1" --phi-stop 0.03 --keep kept > other.log 2>&1 || rc=$?
-[ $rc -eq 2 ] && grep -q "the kept kept/base was made with" other.log || fail "other options into kept/base: exit $rc: $(cat other.log)"
+[ $rc -eq 2 ] && grep -q "kept/base was made with" other.log || fail "other options into kept/base: exit $rc: $(cat other.log)"
+[ ! -e other/base/setting.txt ] || fail "other options into kept/base: a stamp was written into other/ before the refusal"
+for k in same/. same/kept; do
+  rc=0
+  bash "$ensemble" -o same --n 64 --seeds "1" --setting "base:--cv 1e-4" --keep "$k" > same.log 2>&1 || rc=$?
+  [ $rc -eq 2 ] && grep -q "lies inside -o same" same.log || fail "--keep $k inside -o same: exit $rc: $(cat same.log)"
+done
 rc=0
-bash "$ensemble" -o same --n 64 --seeds "1" --setting "base:--cv 1e-4" --keep same/. > same.log 2>&1 || rc=$?
-[ $rc -eq 2 ] || fail "--keep the same folder as -o: exit $rc, not 2"
+bash "$ensemble" -o kept/runs --n 64 --seeds "1" --setting "base:--cv 1e-4" --keep kept > same.log 2>&1 || rc=$?
+[ $rc -eq 2 ] && grep -q "lies inside --keep kept" same.log || fail "-o inside --keep: exit $rc: $(cat same.log)"
+rc=0
+bash "$ensemble" -o same --n 64 --seeds "1" --setting "base:--cv 1e-4" --order random > same.log 2>&1 || rc=$?
+[ $rc -eq 2 ] && grep -q "\-\-order must be 'settings' or 'seeds', got 'random'" same.log || fail "--order random: exit $rc: $(cat same.log)"
 
 # 6. Unfinished runs carried in KEEP, and resumed from there on "another machine".
 carry() {  # carry OUT LOG [MORE OPTIONS]

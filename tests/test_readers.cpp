@@ -91,8 +91,9 @@ void expect_analyze_refuses(const std::string& run, const std::string& needle) {
 // ---- 2b. byte-identical files -----------------------------------------------------------------
 
 TEST_CASE("the same contents written a second apart give the same bytes (no HDF5 time stamps)") {
-  // tools/ensemble.sh --keep checks that an aggregate made again is the one its kept runs
-  // started from by the file's SHA-256; HDF5's default object time stamps would break that.
+  // tools/ensemble.sh --keep compares an aggregate in its output folder byte for byte with the
+  // kept one, and a file's checksum should say whether two runs wrote the same; HDF5's default
+  // object time stamps would break both.
   const auto dir = test_dir("readers_same_bytes");
   write_aggregate_file(dir + "/a.h5", tiny_aggregate(64), true);
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));

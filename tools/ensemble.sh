@@ -21,8 +21,8 @@
 # what pooling and comparing read) is copied to KEEP/<setting>/seed_<S>/, with setting.txt,
 # and each aggregate to KEEP/. A run that OUT lacks and KEEP holds is restored from KEEP and
 # kept, and a missing aggregate is taken from KEEP, not made again (a variant must start from its
-# base run's aggregate, whatever generator version runs later); one in OUT that differs from the
-# kept one is refused. A run stopped before phi_stop (a signal, --max-steps) is carried whole
+# base run's aggregate, whatever generator version runs later); an aggregate in OUT that differs
+# from the kept one is refused. A run stopped before phi_stop (a signal, --max-steps) is carried whole
 # (tools/carry_run.sh: its newest checkpoint, CSVs and snapshots) to KEEP/<setting>/seed_<S>.carry/;
 # where OUT lacks it, it is restored from there and resumed, bit for bit; the carry is removed
 # when the run finishes. A local copy older than its carry is refused.
@@ -54,7 +54,11 @@ done
 [[ $threads =~ ^[1-9][0-9]*$ ]] || { echo "$me: --threads must be a positive integer, got '$threads'" >&2; exit 2; }
 [[ $max_steps =~ ^[0-9]+$ ]] || { echo "$me: --max-steps must be a non-negative integer, got '$max_steps'" >&2; exit 2; }
 [ "$order" = settings ] || [ "$order" = seeds ] || { echo "$me: --order must be 'settings' or 'seeds', got '$order'" >&2; exit 2; }
-[ -z "$keep" ] || [ "$(realpath -m "$keep")" != "$(realpath -m "$out")" ] || { echo "$me: --keep must be another folder than -o" >&2; exit 2; }
+if [ -n "$keep" ]; then  # KEEP is tracked by git, OUT holds whole runs: neither may hold the other
+  keep_abs=$(realpath -m "$keep") out_abs=$(realpath -m "$out")
+  case "$keep_abs/" in "$out_abs"/*) echo "$me: --keep $keep lies inside -o $out (or is it)" >&2; exit 2 ;; esac
+  case "$out_abs/" in "$keep_abs"/*) echo "$me: -o $out lies inside --keep $keep" >&2; exit 2 ;; esac
+fi
 [ ${#settings[@]} -gt 0 ] || { echo "$me: at least one --setting NAME:OPTIONS is required" >&2; exit 2; }
 declare -A setting_args=()
 names=()
@@ -78,24 +82,21 @@ mkdir -p "$out"
 
 # A kept or resumed run must have been made with the same options: each setting folder keeps
 # what it was made with (setting.txt) and a different call into it is refused, never mixed.
+# Every folder is checked before any stamp is written, so a refusal leaves nothing behind.
+stamp_of() { echo "n=$n material=$material phi_stop=$phi_stop options=${setting_args[$1]}"; }
+folders() { echo "$out"; [ -z "$keep" ] || echo "$keep"; }
 for name in "${names[@]}"; do
-  stamp="n=$n material=$material phi_stop=$phi_stop options=${setting_args[$name]}"
-  mkdir -p "$out/$name"
-  if [ -f "$out/$name/setting.txt" ]; then
-    [ "$(cat "$out/$name/setting.txt")" = "$stamp" ] || {
-      echo "$me: $out/$name was made with '$(cat "$out/$name/setting.txt")', not '$stamp'; use another -o or setting name" >&2; exit 2; }
-  else
-    echo "$stamp" > "$out/$name/setting.txt"
-  fi
-  if [ -n "$keep" ]; then
-    mkdir -p "$keep/$name"
-    if [ -f "$keep/$name/setting.txt" ]; then
-      [ "$(cat "$keep/$name/setting.txt")" = "$stamp" ] || {
-        echo "$me: the kept $keep/$name was made with '$(cat "$keep/$name/setting.txt")', not '$stamp'; use another --keep or setting name" >&2; exit 2; }
-    else
-      echo "$stamp" > "$keep/$name/setting.txt"
+  while read -r base; do
+    if [ -f "$base/$name/setting.txt" ] && [ "$(cat "$base/$name/setting.txt")" != "$(stamp_of "$name")" ]; then
+      echo "$me: $base/$name was made with '$(cat "$base/$name/setting.txt")', not '$(stamp_of "$name")'; use another folder or setting name" >&2; exit 2
     fi
-  fi
+  done <<< "$(folders)"
+done
+for name in "${names[@]}"; do
+  while read -r base; do
+    mkdir -p "$base/$name"
+    [ -f "$base/$name/setting.txt" ] || stamp_of "$name" > "$base/$name/setting.txt"
+  done <<< "$(folders)"
 done
 
 declare -A running=()   # pid -> "NAME SEED"
@@ -148,10 +149,13 @@ keep_copy() {
 }
 
 # carry_unfinished DIR CARRY: a stopped run's resumable state (tools/carry_run.sh) into CARRY,
-# for another machine to go on from; nothing without --keep or without a checkpoint.
+# for another machine to go on from; nothing without --keep or without a checkpoint. Sets
+# carry_note to what the run's line says of it.
+carry_note=""
 carry_unfinished() {
+  carry_note=""
   [ -n "$2" ] && [ -n "$(ls "$1"/checkpoints/ckpt_*.h5 2>/dev/null)" ] || return 0
-  bash "$root/tools/carry_run.sh" save "$1" "$2" >> "$1.out" 2>&1
+  bash "$root/tools/carry_run.sh" save "$1" "$2" >> "$1.out" 2>&1 && carry_note="carried"
 }
 
 # run_one NAME SEED: one run, in the background. Exit status: 10 kept, 11 started and
@@ -171,6 +175,7 @@ run_one() {
       echo "FAILED   $dir (kept in $kept as finished, but here unfinished: move $dir away to restore it)"; return 1
     fi
     keep_copy "$kept" "$dir" || { echo "FAILED   $dir (cannot restore it from $kept)"; return 1; }
+    rm -rf "$kept.carry"  # a carry left by a machine that stopped between the record and its removal
     echo "kept     $dir (restored from $kept)"; return 10
   fi
   # An unfinished run carried in KEEP (stopped on another machine) goes on from its carry.
@@ -196,6 +201,8 @@ run_one() {
     [ -z "$carried" ] || rm -rf "$carried"
     echo "kept     $dir (reached phi_stop before)"; return 10
   fi
+  # A signal while the carry was restored: start nothing.
+  [ $stopped -eq 0 ] || { echo "stopped  $dir (signal before it started)"; return 13; }
   # No --log-level warn for compress and resume: run.log gets the console's level, and the
   # "reached phi_stop" line that marks a finished run is an info line.
   if [ -n "$(ls "$dir"/checkpoints/ckpt_*.h5 2>/dev/null)" ]; then
@@ -216,7 +223,7 @@ run_one() {
   if [ $rc -ne 0 ]; then echo "FAILED   $dir ($how, exit $rc): $(tail -n 1 "$dir.out")"; return 1; fi
   if [ $stopped -eq 1 ]; then
     carry_unfinished "$dir" "$carried" || { echo "FAILED   $dir ($how; signal, checkpoint written, not carried: $(tail -n 1 "$dir.out"))"; return 1; }
-    echo "stopped  $dir ($how; signal, checkpoint written${carried:+, carried})"; return $([ $how = started ] && echo 13 || echo 14)
+    echo "stopped  $dir ($how; signal, checkpoint written${carry_note:+, $carry_note})"; return $([ $how = started ] && echo 13 || echo 14)
   fi
   if ! "$dustdem" --log-level warn analyze "$dir" >> "$dir.out" 2>&1; then
     echo "FAILED   $dir (analyze): $(tail -n 1 "$dir.out")"; return 1
@@ -231,7 +238,7 @@ run_one() {
   local limit
   limit=$(sed -n 's/.*\(stopped at the step limit [0-9]*\) (\(phi = [0-9.]*\)).*/\1, \2/p' "$dir/run.log" | tail -n 1)
   carry_unfinished "$dir" "$carried" || { echo "FAILED   $dir ($how; ${limit:-stopped before phi_stop}; not carried: $(tail -n 1 "$dir.out"))"; return 1; }
-  echo "stopped  $dir ($how; ${limit:-stopped before phi_stop}; analysed${carried:+; carried})"
+  echo "stopped  $dir ($how; ${limit:-stopped before phi_stop}; analysed${carry_note:+; $carry_note})"
   return $([ $how = started ] && echo 13 || echo 14)
 }
 

@@ -43,8 +43,10 @@ File File::create(const std::string& path) {
     throw std::runtime_error(fmt::format("{}: cannot set up an in-memory HDF5 file", path));
   // A user block for the whole-file seal (io/file_seal.hpp).
   Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
-  if (fcpl.id() < 0 || H5Pset_userblock(fcpl.id(), kSealBytes) < 0 || H5Pset_obj_track_times(fcpl.id(), false) < 0)
+  if (fcpl.id() < 0 || H5Pset_userblock(fcpl.id(), kSealBytes) < 0)
     throw std::runtime_error(fmt::format("{}: cannot set up the HDF5 user block", path));
+  // No time stamps on the root group either (see untimed() below).
+  if (H5Pset_obj_track_times(fcpl.id(), false) < 0) throw std::runtime_error(fmt::format("{}: cannot turn off HDF5 time stamps", path));
   const hid_t id = H5Fcreate(path.c_str(), H5F_ACC_TRUNC, fcpl.id(), fapl.id());
   if (id < 0) throw std::runtime_error(fmt::format("{}: cannot create HDF5 file", path));
   File f(path, Handle(id, H5Fclose));
