@@ -16,7 +16,9 @@
 #   6. --keep with runs stopped before phi_stop: each carried to KEEP/<setting>/seed_<S>.carry/ and
 #      its carry updated as it goes on; a local copy older than the carry is refused; with OUT
 #      deleted the carry is restored and resumed to the end, the same bit for bit as the run in
-#      one go, and the carry is gone.
+#      one go, and the carry is gone;
+#   7. the script's own file overwritten in place while it runs (an edit, a copy over it): the
+#      ensemble goes on and ends as it would have.
 #   bash tests/test_ensemble.sh DUSTDEM_BINARY ENSEMBLE_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$1 ensemble=$2 scratch=$3
@@ -218,5 +220,23 @@ cmp -s c/base/seed_1/timeseries.csv whole/base/seed_1/timeseries.csv ||
 [ ! -e ckept/base/seed_1.carry ] || fail "the carry is still there after the run finished"
 cmp -s c/base/seed_1/run.log ckept/base/seed_1/run.log || fail "the finished run's record is not in ckept/base/seed_1"
 
+# 7. An edit of the script under a running ensemble changes nothing (bash has parsed all of it).
+mkdir -p inplace/tools
+for f in carry_run.sh ensemble_pool.py; do ln -s "$(cd "$(dirname "$ensemble")" && pwd)/$f" inplace/tools/$f; done
+cp "$ensemble" inplace/tools/ensemble.sh
+bash inplace/tools/ensemble.sh -o ip --n 64 --seeds "1 2" --setting "slow:--cv 3e-6 --kn 0.1 --average-window 200" \
+  --phi-stop 0.03 --jobs 2 --threads 1 > ip.log 2>&1 &
+pid=$!
+for _ in $(seq 100); do
+  [ -s ip/slow/seed_1/run.log ] && [ -s ip/slow/seed_2/run.log ] && break
+  sleep 0.2
+done
+# The same file, truncated and rewritten (same inode, as `>` or an editor writing in place does).
+for _ in $(seq 2000); do echo 'echo CORRUPTED; exit 99'; done > inplace/tools/ensemble.sh
+rc=0; wait $pid || rc=$?
+[ $rc -eq 0 ] || fail "the ensemble whose script was overwritten under it exited $rc: $(tail -3 ip.log)"
+expect ip.log "2 of 2 run\(s\) in [0-9]+ s: 2 finished \(0 kept, 2 now\)" "overwritten script, summary"
+! grep -q CORRUPTED ip.log || fail "the overwritten script's new text ran: $(grep -m1 CORRUPTED ip.log)"
+
 [ $failures -eq 0 ] || { echo "test_ensemble: $failures check(s) failed" >&2; exit 1; }
-echo "test_ensemble: stopped, resumed (identical to a run in one go), kept, refused, signalled and resumed, restored from --keep and carried unfinished as expected"
+echo "test_ensemble: stopped, resumed (identical to a run in one go), kept, refused, signalled and resumed, restored from --keep, carried unfinished and unmoved by an edit under it as expected"

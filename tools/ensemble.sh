@@ -26,6 +26,8 @@
 # (tools/carry_run.sh: its newest checkpoint, CSVs and snapshots) to KEEP/<setting>/seed_<S>.carry/;
 # where OUT lacks it, it is restored from there and resumed, bit for bit; the carry is removed
 # when the run finishes. A local copy older than its carry is refused.
+{  # the whole script in one group: bash parses all of it before it runs, so an edit or a
+   # checkout of this file while it runs (days, for an ensemble) cannot change what it does
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)  # paths given (-o, DUSTDEM_BUILD_DIR) stay the caller's
 me=ensemble.sh
@@ -283,3 +285,5 @@ echo "== $me: $total of $planned run(s) in $(( $(date +%s) - start )) s: $fin fi
 [ $stop -eq 0 ] || { echo "$me: stopped by a signal; run the same command again to go on" >&2; exit $stop; }
 /usr/bin/python3 "$root/tools/ensemble_pool.py" "$out"
 [ "${counts[1]}" -eq 0 ] || exit 1
+exit
+}

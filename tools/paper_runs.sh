@@ -25,6 +25,8 @@
 # give the same trajectories bit for bit (bin/RUN/COMMIT, the run's history and
 # docs/reproduction/REPRODUCTION.md record the switch); a run started later takes the engine of
 # its day.
+{  # the whole script in one group: bash parses all of it before it runs, so an edit or a
+   # checkout of this file while it runs (days, for an ensemble) cannot change what it does
 set -euo pipefail
 shopt -s inherit_errexit  # a failure inside $(...) (a build in `binary`) ends the script too
 cd "$(dirname "$0")/.."
@@ -222,3 +224,5 @@ case $cmd in
     echo "$0: the paper's figures from ${finished[*]} in $docs/figures" ;;
   *) usage ;;
 esac
+exit
+}
