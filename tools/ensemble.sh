@@ -111,13 +111,16 @@ on_signal() {  # on_signal EXIT_STATUS
 trap 'on_signal 143' TERM
 trap 'on_signal 130' INT
 
+# copy_whole FROM TO: a copy that appears under its name only once it is whole.
+copy_whole() { cp "$1" "$2.tmp" && mv "$2.tmp" "$2"; }
+
 # The aggregates, once per seed; written under a temporary name so a cut one is never used.
 for seed in $seeds; do
   [ $stop -eq 0 ] || break
   agg=$out/agg_${material}_${n}_seed$seed.h5
   # A kept aggregate is the one its kept runs started from: it is used, not made again.
   if [ ! -f "$agg" ] && [ -n "$keep" ] && [ -f "$keep/$(basename "$agg")" ]; then
-    { cp "$keep/$(basename "$agg")" "$agg.tmp.h5" && mv "$agg.tmp.h5" "$agg"; } || { echo "$me: cannot copy the kept aggregate into $agg" >&2; exit 1; }
+    copy_whole "$keep/$(basename "$agg")" "$agg" || { echo "$me: cannot copy the kept aggregate into $agg" >&2; exit 1; }
   fi
   if [ ! -f "$agg" ]; then
     "$dustdem" --log-level warn aggregate --n "$n" --seed "$seed" --material "$material" -o "$agg.tmp.h5" --force
@@ -126,7 +129,7 @@ for seed in $seeds; do
   if [ -n "$keep" ]; then
     kept_agg=$keep/$(basename "$agg")
     if [ ! -f "$kept_agg" ]; then
-      { cp "$agg" "$kept_agg.tmp" && mv "$kept_agg.tmp" "$kept_agg"; } || { echo "$me: cannot copy $agg into $keep" >&2; exit 1; }
+      copy_whole "$agg" "$kept_agg" || { echo "$me: cannot copy $agg into $keep" >&2; exit 1; }
     elif ! cmp -s "$agg" "$kept_agg"; then
       echo "$me: $agg is not the aggregate the kept runs of seed $seed were made from ($kept_agg): move $agg away to use the kept one" >&2; exit 1
     fi
@@ -136,18 +139,21 @@ done
 finished() { [ -f "$1/run.log" ] && grep -q "reached phi_stop" "$1/run.log"; }
 
 # The record of a finished run: what pooling and comparing read, and what says how it was made.
-kept_files="config.json run.log analysis/series.csv analysis/snapshot_stats.csv"
-# keep_copy FROM TO: the record from one run folder into another, each file under a temporary
-# name first, so that a cut copy is never taken for a finished run (run.log, which marks it
-# finished, goes last).
+# run.log, which marks a run finished, is last, so that a cut copy is never taken for one.
+kept_files="config.json analysis/series.csv analysis/snapshot_stats.csv run.log"
+# keep_copy FROM TO: the record from one run folder into another, file by file in that order.
 keep_copy() {
   local f
   mkdir -p "$2/analysis" || return 1
-  for f in $kept_files; do
-    [ "$f" = run.log ] && continue
-    cp "$1/$f" "$2/$f.tmp" && mv "$2/$f.tmp" "$2/$f" || return 1
-  done
-  cp "$1/run.log" "$2/run.log.tmp" && mv "$2/run.log.tmp" "$2/run.log"
+  for f in $kept_files; do copy_whole "$1/$f" "$2/$f" || return 1; done
+}
+
+# keep_finished DIR KEPT CARRY: a finished run's record into KEPT (unless it is there already),
+# and its carry, now stale, removed; nothing without --keep.
+keep_finished() {
+  [ -n "$2" ] || return 0
+  finished "$2" || keep_copy "$1" "$2" || return 1
+  rm -rf "$3"
 }
 
 # carry_unfinished DIR CARRY: a stopped run's resumable state (tools/carry_run.sh) into CARRY,
@@ -197,10 +203,7 @@ run_one() {
     if [ ! -f "$dir/analysis/series.csv" ] && ! "$dustdem" --log-level warn analyze "$dir" >> "$dir.out" 2>&1; then
       echo "FAILED   $dir (kept; analyze): $(tail -n 1 "$dir.out")"; return 1
     fi
-    if [ -n "$kept" ] && ! finished "$kept"; then
-      keep_copy "$dir" "$kept" || { echo "FAILED   $dir (kept; cannot copy its record to $kept)"; return 1; }
-    fi
-    [ -z "$carried" ] || rm -rf "$carried"
+    keep_finished "$dir" "$kept" "$carried" || { echo "FAILED   $dir (kept; cannot copy its record to $kept)"; return 1; }
     echo "kept     $dir (reached phi_stop before)"; return 10
   fi
   # A signal while the carry was restored: start nothing.
@@ -231,10 +234,7 @@ run_one() {
     echo "FAILED   $dir (analyze): $(tail -n 1 "$dir.out")"; return 1
   fi
   if finished "$dir"; then
-    if [ -n "$kept" ]; then
-      keep_copy "$dir" "$kept" || { echo "FAILED   $dir (finished; cannot copy its record to $kept)"; return 1; }
-      rm -rf "$carried"
-    fi
+    keep_finished "$dir" "$kept" "$carried" || { echo "FAILED   $dir (finished; cannot copy its record to $kept)"; return 1; }
     echo "done     $dir ($how, reached phi_stop = $phi_stop, analysed)"; return $([ $how = started ] && echo 11 || echo 12)
   fi
   local limit

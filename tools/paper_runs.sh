@@ -26,7 +26,7 @@
 # docs/reproduction/REPRODUCTION.md record the switch); a run started later takes the engine of
 # its day.
 {  # the whole script in one group: bash parses all of it before it runs, so an edit or a
-   # checkout of this file while it runs (days, for an ensemble) cannot change what it does
+   # checkout of this file while it runs (days, for a paper run) cannot change what it does
 set -euo pipefail
 shopt -s inherit_errexit  # a failure inside $(...) (a build in `binary`) ends the script too
 cd "$(dirname "$0")/.."
