@@ -10,7 +10,8 @@
 #      of a folder that is not a run or has no checkpoint, save with the arguments swapped, over a
 #      folder that is not a carry, into the run itself or around it, and over a carry of a later step
 #      (unless --force);
-#   5. step: the newest checkpoint's step in numeric order (ckpt_9 before ckpt_10), empty for none.
+#   5. step: the newest checkpoint's step in numeric order (ckpt_9 before ckpt_10), empty for none;
+#      later: whether a carry's newest step is later than a run's.
 #   bash tests/test_carry_run.sh DUSTDEM_BINARY CARRY_SH SCRATCH_DIR
 set -euo pipefail
 dustdem=$(realpath "$1") carry=$(realpath "$2") scratch=$3
@@ -120,7 +121,17 @@ mkdir -p steps/checkpoints && touch steps/checkpoints/ckpt_9.h5 steps/checkpoint
 [ "$(bash "$carry" step steps/)" = 10 ] || fail "step: $(bash "$carry" step steps) for ckpt_9 and ckpt_10"
 [ "$(bash "$carry" step a)" = "$final" ] || fail "step of a: $(bash "$carry" step a), not $final"
 [ -z "$(bash "$carry" step notarun)" ] && [ -z "$(bash "$carry" step nowhere)" ] || fail "step of a folder without checkpoints is not empty"
-for bad in "step" "step a b" "step ''"; do
+# later: the carry's newest step against the run's, numerically; none counts as 0.
+mkdir -p older/checkpoints && touch older/checkpoints/ckpt_9.h5
+out=$(bash "$carry" later steps older) && [ "$out" = "at step 10, here at step 9" ] || fail "later 10 vs 9: '$out'"
+rc=0; bash "$carry" later older steps > /dev/null || rc=$?
+[ "$rc" -eq 1 ] || fail "later 9 vs 10: exit $rc, not 1"
+rc=0; bash "$carry" later steps steps > /dev/null || rc=$?
+[ "$rc" -eq 1 ] || fail "later 10 vs 10: exit $rc, not 1"
+out=$(bash "$carry" later steps nowhere) && [ "$out" = "at step 10, here at step none" ] || fail "later 10 vs none: '$out'"
+rc=0; bash "$carry" later nowhere steps > /dev/null || rc=$?
+[ "$rc" -eq 1 ] || fail "later none vs 10: exit $rc, not 1"
+for bad in "step" "step a b" "step ''" "later a" "later a b c" "later '' a"; do
   rc=0; eval bash '"$carry"' $bad > usage.out 2>&1 || rc=$?
   [ "$rc" -eq 2 ] || fail "'$bad': exit $rc, not 2"
 done

@@ -4,6 +4,8 @@
 #   tools/carry_run.sh save [--force] RUN_DIR CARRY_DIR   # RUN_DIR's resumable state -> CARRY_DIR
 #   tools/carry_run.sh restore CARRY_DIR RUN_DIR          # CARRY_DIR -> a new RUN_DIR, for dustdem resume
 #   tools/carry_run.sh step DIR                           # the step of DIR's newest checkpoint (empty: none)
+#   tools/carry_run.sh later CARRY_DIR RUN_DIR            # exit 0 if CARRY_DIR's newest checkpoint is of a later
+#                                                         # step than RUN_DIR's (RUN_DIR is stale), else 1
 #
 # Why: a working period may end on one machine and the next begin on a fresh one, where only what
 # was committed exists (runs/ is ignored by git). A run directory needs, to be resumed bit for bit
@@ -24,7 +26,7 @@
 # folder beside the destination and moved into place whole; restore never replaces a folder.
 set -euo pipefail
 
-usage() { echo "usage: $0 save [--force] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR | step DIR" >&2; exit 2; }
+usage() { echo "usage: $0 save [--force] RUN_DIR CARRY_DIR | restore CARRY_DIR RUN_DIR | step DIR | later CARRY_DIR RUN_DIR" >&2; exit 2; }
 die() { echo "$0: $*" >&2; exit 1; }
 [ $# -ge 1 ] || usage
 mode=$1; shift
@@ -37,6 +39,15 @@ newest_step() {
 if [ "$mode" = step ]; then
   [ $# -eq 1 ] && [ -n "$1" ] || usage
   newest_step "${1%/}"
+  exit 0
+fi
+# later: the one test of a stale local copy that paper_runs.sh and ensemble.sh share. It prints
+# "at step C, here at step L" (L "none" when RUN_DIR has no checkpoint) for the caller's message.
+if [ "$mode" = later ]; then
+  [ $# -eq 2 ] && [ -n "$1" ] && [ -n "$2" ] || usage
+  carried=$(newest_step "${1%/}") here=$(newest_step "${2%/}")
+  [ "${carried:-0}" -gt "${here:-0}" ] || exit 1
+  echo "at step $carried, here at step ${here:-none}"
   exit 0
 fi
 force=0

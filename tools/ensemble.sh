@@ -189,13 +189,12 @@ run_one() {
   # An unfinished run carried in KEEP (stopped on another machine) goes on from its carry.
   local carried=${kept:+$kept.carry}
   if [ -n "$carried" ] && [ -f "$carried/.carried" ] && ! finished "$dir"; then
-    local carried_step local_step
-    carried_step=$(bash "$root/tools/carry_run.sh" step "$carried") local_step=$(bash "$root/tools/carry_run.sh" step "$dir")
+    local steps
     if [ ! -e "$dir" ]; then
       bash "$root/tools/carry_run.sh" restore "$carried" "$dir" >> "$dir.out" 2>&1 ||
         { echo "FAILED   $dir (cannot restore it from $carried: $(tail -n 1 "$dir.out"))"; return 1; }
-    elif [ "${carried_step:-0}" -gt "${local_step:-0}" ]; then
-      echo "FAILED   $dir (carried in $carried at step $carried_step, here at step ${local_step:-none}: move $dir away to go on from the carry)"; return 1
+    elif steps=$(bash "$root/tools/carry_run.sh" later "$carried" "$dir"); then
+      echo "FAILED   $dir (carried in $carried $steps: move $dir away to go on from the carry)"; return 1
     fi
   fi
   if finished "$dir"; then

@@ -57,11 +57,10 @@ first_line() { local text; text=$("$@") || return $?; echo "${text%%$'\n'*}"; } 
 # A local copy of RUN older than its carry (a stale machine, or a run with no checkpoint yet) is
 # neither resumed nor drawn: stop with what to do. Call in $work.
 refuse_stale() {
-  local carried_step local_step
+  local steps
   [ -f "$carry/$1/config.json" ] && [ -e "$1" ] || return 0
-  carried_step=$(newest_step "$carry/$1") local_step=$(newest_step "$1")
-  if [ "${carried_step:-0}" -gt "${local_step:-0}" ]; then
-    die "the carried $1 (step $carried_step) is later than $work/$1 (step ${local_step:-none}): move $work/$1 and $work/bin/$1 away and run again"
+  if steps=$(bash "$root/tools/carry_run.sh" later "$carry/$1" "$1"); then
+    die "the carried $1 is later than $work/$1 (carried $steps): move $work/$1 and $work/bin/$1 away and run again"
   fi
 }
 

@@ -9,10 +9,11 @@
 # wait until it has exited (the run writes a checkpoint and is carried), then commit this folder.
 # DUSTDEM_BUILD_DIR: the folder of the dustdem binary (default: build/); keep one binary for a
 # whole stint (copy it aside: a rebuild under a running ensemble changes the next run's binary).
+# Options given to go.sh are passed on after these and win (e.g. --jobs 2 once both cores are free).
 # Then: /usr/bin/python3 tools/ensemble_compare.py runs/ensemble-2p12-paired --variant kn001:0.10
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
 DUSTDEM_BUILD_DIR=${DUSTDEM_BUILD_DIR:-$PWD/build} exec bash tools/ensemble.sh -o runs/ensemble-2p12-paired \
   --keep docs/reproduction/ensemble-2p12-paired --order seeds --n 4096 --material ice --seeds "1 2 3 4 5 6 7 8" \
   --setting "base:--cv 3e-7 --kn 0.1 --checkpoint-minutes 10" \
-  --setting "kn001:--cv 3e-7 --kn 0.01 --checkpoint-minutes 10" --phi-stop 0.3 --jobs 1 --threads 1
+  --setting "kn001:--cv 3e-7 --kn 0.01 --checkpoint-minutes 10" --phi-stop 0.3 --jobs 1 --threads 1 "$@"
