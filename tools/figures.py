@@ -80,8 +80,8 @@ class Run:
             self.config = json.loads(read_text(config))
         except json.JSONDecodeError as e:
             raise InputError("%s: line %d, column %d: %s" % (config, e.lineno, e.colno, e.msg)) from None
-        self.label = "%s N=%d Cv=%g" % (read_json_field(self.config, config, ("material", "name"), str),
-                                        read_json_field(self.config, config, ("n",), int),
+        self.material = read_json_field(self.config, config, ("material", "name"), str)
+        self.label = "%s N=%d Cv=%g" % (self.material, read_json_field(self.config, config, ("n",), int),
                                         read_json_field(self.config, config, ("cv",), (int, float)))
         analysis = os.path.join(path, "analysis")
         if not os.path.isdir(analysis):
@@ -217,15 +217,18 @@ def main():
     save(fig, out, "fig3_mean_force", [c + "_" + r.label for r in runs for c in ("phi", "F_mean_Fc")],
          padded([r.series[c] for r in runs for c in ("phi", "F_mean_Fc")]))
 
-    # Fig. 4: g(φ) with 4c0/(<Z>φ), every run on one plot.
+    # Fig. 4: g(φ) with 4c0/(<Z>φ), every run on one plot. The paper draws ice red and glass
+    # blue with the prediction dashed; the same here, each run's prediction a darker shade.
+    paper_colours = {"ice": ("tab:red", "darkred"), "glass": ("tab:blue", "navy")}
     fig, ax = plt.subplots(figsize=(6, 4.5))
     cols, data = [], []
     for r in runs:
         keep = [k for k, p in enumerate(r.series["phi"]) if p >= 0.01]
         phi = [r.series["phi"][k] for k in keep]
-        ax.loglog(phi, [r.series["g"][k] for k in keep], "o", ms=3, label="g, " + r.label)
-        ax.loglog(phi, [r.series["g_pred"][k] for k in keep], "-", label="4c0/(<Z>phi), " + r.label)
-        ax.loglog(phi, [r.series["g_pred_law"][k] for k in keep], ":", label="4c0/(Z_law phi), " + r.label)
+        points, line = paper_colours.get(r.material, (None, None))
+        ax.loglog(phi, [r.series["g"][k] for k in keep], "o", ms=3, color=points, label="g, " + r.label)
+        ax.loglog(phi, [r.series["g_pred"][k] for k in keep], "--", color=line, label="4c0/(<Z>phi), " + r.label)
+        ax.loglog(phi, [r.series["g_pred_law"][k] for k in keep], ":", color=line, label="4c0/(Z_law phi), " + r.label)
         cols += ["phi_" + r.label, "g_" + r.label, "g_pred_" + r.label, "g_pred_law_" + r.label]
         data += [phi, [r.series["g"][k] for k in keep], [r.series["g_pred"][k] for k in keep],
                  [r.series["g_pred_law"][k] for k in keep]]
