@@ -134,6 +134,62 @@ template <class V>
   store(z, v.z, keep);
 }
 
+#if defined(__AVX512F__)
+// The 8 × 8 transpose of doubles in registers: column j of the rows r becomes c[j]
+// (c[j][i] = r[i][j]). Three rounds of 8 shuffles: pairs of rows interleaved, then 256-bit
+// and 128-bit blocks regrouped.
+[[gnu::always_inline]] inline void transpose_8x8(const __m512d (&r)[8], __m512d (&c)[8]) {
+  __m512d t[8], u[8];
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm512_unpacklo_pd(r[2 * i], r[2 * i + 1]);      // columns 0, 2, 4, 6 of rows 2i, 2i+1
+    t[2 * i + 1] = _mm512_unpackhi_pd(r[2 * i], r[2 * i + 1]);  // columns 1, 3, 5, 7
+  }
+  for (int i = 0; i < 2; ++i)
+    for (int odd = 0; odd < 2; ++odd) {
+      u[4 * i + 2 * odd] = _mm512_shuffle_f64x2(t[4 * i + odd], t[4 * i + 2 + odd], 0x88);      // blocks 0, 2
+      u[4 * i + 2 * odd + 1] = _mm512_shuffle_f64x2(t[4 * i + odd], t[4 * i + 2 + odd], 0xdd);  // blocks 1, 3
+    }
+  // u[0]: columns 0 | 4 of rows 0-3, u[1]: 2 | 6, u[2]: 1 | 5, u[3]: 3 | 7; u[4..8) rows 4-7.
+  constexpr int first[4] = {0, 2, 1, 3};  // the u holding columns j and j + 4, j = 0..3
+  for (int j = 0; j < 4; ++j) {
+    c[j] = _mm512_shuffle_f64x2(u[first[j]], u[4 + first[j]], 0x88);
+    c[j + 4] = _mm512_shuffle_f64x2(u[first[j]], u[4 + first[j]], 0xdd);
+  }
+}
+#endif
+
+// The end records of W consecutive slots, the layout of SlotOutputs::ends: slot i's at
+// e + 16 i, end a's [F, T_a, 0, 0] then end b's [−F, T_b, 0, 0] (−F exact: a sign flip); lanes
+// outside `keep` are not written. With AVX-512 two 8 × 8 transposes in registers and one 64-byte
+// store per record.
+template <class V>
+[[gnu::always_inline]] inline void store_end_records(double* __restrict e, const Vec3Lanes<V>& f, const Vec3Lanes<V>& ta,
+                                                     const Vec3Lanes<V>& tb, const typename V::mask_type& keep) {
+#if defined(__AVX512F__)
+  if constexpr (std::is_same_v<V, stdx::native_simd<double>> && V::size() == 8) {
+    const __m512d zero = _mm512_setzero_pd(), minus = _mm512_set1_pd(-0.0);
+    const __m512d fx = static_cast<__m512d>(f.x), fy = static_cast<__m512d>(f.y), fz = static_cast<__m512d>(f.z);
+    const __m512d rows_a[8] = {fx, fy, fz, static_cast<__m512d>(ta.x), static_cast<__m512d>(ta.y), static_cast<__m512d>(ta.z), zero, zero};
+    const __m512d rows_b[8] = {_mm512_xor_pd(fx, minus), _mm512_xor_pd(fy, minus), _mm512_xor_pd(fz, minus),
+                               static_cast<__m512d>(tb.x), static_cast<__m512d>(tb.y), static_cast<__m512d>(tb.z), zero, zero};
+    __m512d rec_a[8], rec_b[8];
+    transpose_8x8(rows_a, rec_a);
+    transpose_8x8(rows_b, rec_b);
+    for (int i = 0; i < 8; ++i) {
+      const auto whole = static_cast<__mmask8>(keep[i] ? 0xff : 0);
+      _mm512_mask_storeu_pd(e + 16 * i, whole, rec_a[i]);
+      _mm512_mask_storeu_pd(e + 16 * i + 8, whole, rec_b[i]);
+    }
+    return;
+  }
+#endif
+  for (std::size_t i = 0; i < V::size(); ++i) {
+    if (!keep[i]) continue;
+    const double both[16] = {f.x[i], f.y[i], f.z[i], ta.x[i], ta.y[i], ta.z[i], 0, 0, -f.x[i], -f.y[i], -f.z[i], tb.x[i], tb.y[i], tb.z[i], 0, 0};
+    for (int j = 0; j < 16; ++j) e[16 * i + j] = both[j];
+  }
+}
+
 // The particle arrays a contact reads (the SoA state of state/particles.hpp): position,
 // velocity, angular velocity. Not the orientation: the pointers live in the lab frame.
 struct ParticleFields {

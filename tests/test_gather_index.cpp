@@ -1,7 +1,8 @@
 // The gather index against a brute-force oracle: after random creations and removals of
 // contacts (followed from the ContactMap's change log, not rebuilt), every particle's force
-// and torque equal, bit for bit, the sum over its contacts taken in the order of the
-// partners' ids; and the index rebuilt from scratch gives the same bits. Sizes: 40 particles
+// and torque — gathered from the slots' end records — equal, bit for bit, the sum of the slot
+// fields over its contacts taken in the order of the partners' ids; and the index rebuilt from
+// scratch gives the same bits, as does a removal between the pass and the gather. Sizes: 40 particles
 // (with AVX-512, all of them through the 8-lane gather), 43 (the last 3 through the scalar
 // loop after it), and 525 on 2 threads (two blocks of the gather, the second with a tail). A
 // build without AVX-512 runs the scalar loop alone. The AVX-512 gathers are invisible to
@@ -43,9 +44,13 @@ struct Network {
     c.erase(s);
     out.erase(s);
   }
+  // Random per-slot results, and the end records the gather reads written from them as the force
+  // pass writes them (SlotOutputs::store_ends); the oracle sums the fields.
   void fill_outputs() {
     for (const auto& f : kSlotOutputFields)
       for (double& v : out.*f.member) v = u(rng) * std::ldexp(1.0, static_cast<int>(rng() % 40) - 20);  // wide range: order matters
+    for (std::size_t s = 0; s < c.size(); ++s)
+      out.store_ends(s, {out.fx[s], out.fy[s], out.fz[s]}, {out.tax[s], out.tay[s], out.taz[s]}, {out.tbx[s], out.tby[s], out.tbz[s]});
   }
 };
 
@@ -117,6 +122,12 @@ void follow_and_check(std::size_t n, int threads) {
     Network same = w;
     same.c = copy;
     CHECK(gathered(fresh, same, dom) == expect);
+    // A removal after the pass, as of a broken contact: the last slot's end records move with
+    // its fields (SlotOutputs::erase), so the gather still matches the oracle without a refill.
+    if (w.c.size() > 1) {
+      w.disconnect(w.rng() % (w.c.size() - 1));
+      CHECK(gathered(followed, w, dom) == oracle(w));
+    }
     ++checks;
     std::vector<std::size_t> row(n, 0);
     for (std::size_t s = 0; s < w.c.size(); ++s) { ++row[w.c.a[s]]; ++row[w.c.b[s]]; }

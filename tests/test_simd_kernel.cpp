@@ -232,6 +232,18 @@ void compare_passes(std::size_t nc, const std::vector<Kind>& kinds) {
     const double floor = largest(nc, [&](std::size_t k) { return a[k]; });
     for (std::size_t k = 0; k < nc; ++k) check_close(b[k], a[k], floor, f.name, k);
   }
+  // The end records the gather reads (SlotOutputs::ends) hold each pass's own fields, bit for
+  // bit: end a [F, T_a, 0, 0], end b [−F, T_b, 0, 0].
+  for (const SlotOutputs* o : {&o_ref, &o_vec}) {
+    REQUIRE(o->ends.size() == 2 * SlotOutputs::kEndWidth * nc);
+    std::size_t differ = 0;
+    for (std::size_t k = 0; k < nc; ++k) {
+      const double want[16] = {o->fx[k],  o->fy[k],  o->fz[k],  o->tax[k], o->tay[k], o->taz[k], 0, 0,
+                               -o->fx[k], -o->fy[k], -o->fz[k], o->tbx[k], o->tby[k], o->tbz[k], 0, 0};
+      differ += std::memcmp(want, o->ends.data() + 2 * SlotOutputs::kEndWidth * k, sizeof want) != 0 ? 1 : 0;
+    }
+    CHECK(differ == 0);
+  }
   for (const auto& f : kContactFields) {
     const auto& a = c_ref.*f.member;
     const auto& b = c_vec.*f.member;

@@ -82,6 +82,7 @@ void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Dom
     store(out.fx, out.fy, out.fz, k, {});
     store(out.tax, out.tay, out.taz, k, {});
     store(out.tbx, out.tby, out.tbz, k, {});
+    out.store_ends(static_cast<std::size_t>(k), {}, {}, {});
     return;
   }
   c.phi[k] = st.phi;
@@ -91,6 +92,7 @@ void evaluate_slot(const ContactLaw& law, const Particles& p, ContactMap& c, Dom
   store(out.fx, out.fy, out.fz, k, o.force_a);
   store(out.tax, out.tay, out.taz, k, o.torque_a);
   store(out.tbx, out.tby, out.tbz, k, o.torque_b);
+  out.store_ends(static_cast<std::size_t>(k), o.force_a, o.torque_a, o.torque_b);
   s.virial_jkr += o.d * o.F_jkr;
   s.virial_damp += o.d * o.F_damp;
   s.force_jkr += o.F_jkr;
@@ -179,6 +181,7 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
     double* __restrict ox = out.x.data();
     double* __restrict ofn = out.F_jkr.data();
     double* __restrict ofd = out.F_damp.data();
+    double* __restrict oends = out.ends.data();
     const lanes::ParticleFields fields = particle_fields(p);
     // Lanes of slots below `done` (the block's last group, moved back to end there) or at and
     // past `live` (padding) are dead: evaluated, but nothing they give is kept.
@@ -192,9 +195,8 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
       // each on the Intel VM). End b's particle is not prefetched: its 9 fields are 9 lines,
       // and prefetching them cost more than it saved (0.89 at phi = 0.3 on 2 threads, session 16).
       if (g + 3 * kLanes <= n_slots) {
-        prefetch_for_write(g + 2 * kLanes, pax, pay, paz, pbx, pby, pbz, phi, npx, npy, npz, ofx, ofy, ofz, otax, otay, otaz, otbx, otby,
-                           otbz);
-        if (records) prefetch_for_write(g + 2 * kLanes, od, ox, ofn, ofd);
+        prefetch_for_write(g + 2 * kLanes, pax, pay, paz, pbx, pby, pbz, phi, npx, npy, npz);
+        if (records) prefetch_for_write(g + 2 * kLanes, od, ox, ofn, ofd, ofx, ofy, ofz, otax, otay, otaz, otbx, otby, otbz);
       }
       const lanes::ParticleLanes<V> pa = lanes::load_particles<V>(fields, ca + g), pb = lanes::load_particles<V>(fields, cb + g);
       // MODEL §6.4 minimum image and relative velocity.
@@ -216,10 +218,11 @@ ForcePassSums evaluate_contact_lanes(const ContactLaw& law, const Particles& p, 
         lanes::store(ox + g, o.x, keep);
         lanes::store(ofn + g, o.F_jkr, keep);
         lanes::store(ofd + g, o.F_damp, keep);
+        lanes::store3(ofx + g, ofy + g, ofz + g, o.force_a, keep);
+        lanes::store3(otax + g, otay + g, otaz + g, o.torque_a, keep);
+        lanes::store3(otbx + g, otby + g, otbz + g, o.torque_b, keep);
       }
-      lanes::store3(ofx + g, ofy + g, ofz + g, o.force_a, keep);
-      lanes::store3(otax + g, otay + g, otaz + g, o.torque_a, keep);
-      lanes::store3(otbx + g, otby + g, otbz + g, o.torque_b, keep);
+      lanes::store_end_records(oends + 2 * SlotOutputs::kEndWidth * g, o.force_a, o.torque_a, o.torque_b, keep);
       lanes::store(phi + g, st.phi, keep);
       lanes::store3(pax + g, pay + g, paz + g, st.pointer_a, keep);
       lanes::store3(pbx + g, pby + g, pbz + g, st.pointer_b, keep);
@@ -296,6 +299,7 @@ ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, Conta
     for (const auto& f : kSlotOutputFields) (out.*f.member)[k] = (padded_out.*f.member)[k];
     out.broken[k] = padded_out.broken[k];
   }
+  std::copy_n(padded_out.ends.begin(), out.ends.size(), out.ends.begin());  // the first nc slots' records
   return s;
 }
 
@@ -307,54 +311,30 @@ std::int64_t partner_of(std::uint64_t key, int side) {  // key = (min id) << 32 
 std::int32_t entry_of(std::int64_t s, int side) { return static_cast<std::int32_t>(2 * s + side); }
 constexpr std::size_t kMaxSlots = (std::numeric_limits<std::int32_t>::max() - 1) / 2;
 
-#if defined(__AVX512F__) && defined(__AVX512VL__)
+#if defined(__AVX512F__)
 // GatherIndex::gather_range for particles [begin, begin + 8m), 8 at a time; returns where the
-// scalar loop takes over. Lane i sums row i's entries in their order (entry j in round j,
-// masked off once j reaches the row's count), so the sums are the scalar loop's bit for bit;
-// the round ends when every row of the 8 is done. End b's torque is read by address (a 64-bit
-// gather from either torque array), the sign of F by one FMA with ±1, which is exact. Against
-// the scalar loop: the gather + second kick phase −17 to −19 % on 1 thread, −6 to −11 % on 2
-// (bench/RESULTS.md, session 16): the scalar loop's unpredictable trip counts and its chain
-// entry → slot → value per entry become 7 gathers per round for 8 rows.
+// scalar loop takes over. Row i's entries are summed in their order, each entry's end record
+// (SlotOutputs::ends: [±F, T, 0, 0], one aligned 64-byte line) in one load and one add, so the
+// sums are the scalar loop's bit for bit; the 8 sums [F, T] are then transposed to the six
+// particle arrays.
 std::int64_t gather_lanes(const std::int32_t* __restrict count, const std::int32_t* __restrict entries, std::int64_t capacity,
-                          const double* __restrict fx, const double* __restrict fy, const double* __restrict fz,
-                          const double* const (&torque)[2][3], double* __restrict pfx, double* __restrict pfy,
+                          const double* __restrict ends, double* __restrict pfx, double* __restrict pfy,
                           double* __restrict pfz, double* __restrict ptx, double* __restrict pty, double* __restrict ptz,
                           std::int64_t begin, std::int64_t end) {
-  // Row offsets in 32 bits: capacity is the most contacts of one particle (rounded up to a
-  // power of two), far below 2^28.
-  const __m256i row_offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32(static_cast<int>(capacity)));
-  __m512i base[2][3];  // the torque arrays' addresses, per end and component
-  for (int side = 0; side < 2; ++side)
-    for (int c = 0; c < 3; ++c) base[side][c] = _mm512_set1_epi64(reinterpret_cast<std::int64_t>(torque[side][c]));
-  const __m512d zero = _mm512_setzero_pd();
   std::int64_t k = begin;
   for (; k + 8 <= end; k += 8) {
-    const __m256i cnt = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(count + k));
-    const std::int32_t* rows = entries + k * capacity;
-    __m512d f_x = zero, f_y = zero, f_z = zero, t_x = zero, t_y = zero, t_z = zero;
-    for (int j = 0;; ++j) {
-      const __mmask8 live = _mm256_cmpgt_epi32_mask(cnt, _mm256_set1_epi32(j));
-      if (live == 0) break;
-      const __m256i e = _mm256_mmask_i32gather_epi32(_mm256_setzero_si256(), live, _mm256_add_epi32(row_offsets, _mm256_set1_epi32(j)), rows, 4);
-      const __m256i slot = _mm256_srli_epi32(e, 1), side = _mm256_and_si256(e, _mm256_set1_epi32(1));
-      const __mmask8 on_b = _mm256_test_epi32_mask(side, side);
-      // End a gets +F, end b −F: sign = 1 − 2 side.
-      const __m512d sign = _mm512_fnmadd_pd(_mm512_set1_pd(2.0), _mm512_cvtepi32_pd(side), _mm512_set1_pd(1.0));
-      f_x = _mm512_mask3_fmadd_pd(sign, _mm512_mask_i32gather_pd(zero, live, slot, fx, 8), f_x, live);
-      f_y = _mm512_mask3_fmadd_pd(sign, _mm512_mask_i32gather_pd(zero, live, slot, fy, 8), f_y, live);
-      f_z = _mm512_mask3_fmadd_pd(sign, _mm512_mask_i32gather_pd(zero, live, slot, fz, 8), f_z, live);
-      const __m512i offset = _mm512_slli_epi64(_mm512_cvtepu32_epi64(slot), 3);
-      const auto torque_at = [&](int c) {
-        const __m512i address = _mm512_add_epi64(_mm512_mask_blend_epi64(on_b, base[0][c], base[1][c]), offset);
-        return _mm512_mask_i64gather_pd(zero, live, address, nullptr, 1);
-      };
-      t_x = _mm512_mask_add_pd(t_x, live, t_x, torque_at(0));
-      t_y = _mm512_mask_add_pd(t_y, live, t_y, torque_at(1));
-      t_z = _mm512_mask_add_pd(t_z, live, t_z, torque_at(2));
+    __m512d sum[8];
+    for (int i = 0; i < 8; ++i) {
+      const std::int32_t* row = entries + (k + i) * capacity;
+      __m512d s = _mm512_setzero_pd();
+      for (std::int32_t j = 0; j < count[k + i]; ++j)
+        s = _mm512_add_pd(s, _mm512_load_pd(ends + SlotOutputs::kEndWidth * static_cast<std::size_t>(row[j])));
+      sum[i] = s;
     }
-    _mm512_storeu_pd(pfx + k, f_x); _mm512_storeu_pd(pfy + k, f_y); _mm512_storeu_pd(pfz + k, f_z);
-    _mm512_storeu_pd(ptx + k, t_x); _mm512_storeu_pd(pty + k, t_y); _mm512_storeu_pd(ptz + k, t_z);
+    __m512d column[8];  // F_x, F_y, F_z, T_x, T_y, T_z of the 8 particles, then two zero columns
+    lanes::transpose_8x8(sum, column);
+    _mm512_storeu_pd(pfx + k, column[0]); _mm512_storeu_pd(pfy + k, column[1]); _mm512_storeu_pd(pfz + k, column[2]);
+    _mm512_storeu_pd(ptx + k, column[3]); _mm512_storeu_pd(pty + k, column[4]); _mm512_storeu_pd(ptz + k, column[5]);
   }
   return k;
 }
@@ -439,10 +419,7 @@ void GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int64_
   const std::int32_t* __restrict count = count_.data();
   const std::int32_t* __restrict entries = entry_.data();
   const std::int64_t capacity = capacity_;
-  const double* __restrict fx = out.fx.data();
-  const double* __restrict fy = out.fy.data();
-  const double* __restrict fz = out.fz.data();
-  const double* const torque[2][3] = {{out.tax.data(), out.tay.data(), out.taz.data()}, {out.tbx.data(), out.tby.data(), out.tbz.data()}};
+  const double* __restrict ends = out.ends.data();
   double* __restrict pfx = p.fx.data();
   double* __restrict pfy = p.fy.data();
   double* __restrict pfz = p.fz.data();
@@ -450,26 +427,17 @@ void GatherIndex::gather_range(Particles& p, const SlotOutputs& out, std::int64_
   double* __restrict pty = p.ty.data();
   double* __restrict ptz = p.tz.data();
   std::int64_t k = begin;
-#if defined(__AVX512F__) && defined(__AVX512VL__)
-  k = gather_lanes(count, entries, capacity, fx, fy, fz, torque, pfx, pfy, pfz, ptx, pty, ptz, begin, end);
+#if defined(__AVX512F__)
+  k = gather_lanes(count, entries, capacity, ends, pfx, pfy, pfz, ptx, pty, ptz, begin, end);
 #endif
   for (; k < end; ++k) {
-    double f_x = 0, f_y = 0, f_z = 0, t_x = 0, t_y = 0, t_z = 0;
-    // Branch-free: which end a slot entry is for is as good as random, so a branch on it
-    // would be mispredicted half the time. End a gets +F and T_a, end b −F and T_b.
+    double ft[6] = {0, 0, 0, 0, 0, 0};
     for (std::int64_t e = k * capacity; e < k * capacity + count[k]; ++e) {
-      const auto s = static_cast<std::size_t>(entries[e] >> 1);
-      const auto side = static_cast<std::size_t>(entries[e] & 1);
-      const double sign = 1.0 - 2.0 * static_cast<double>(side);
-      f_x += sign * fx[s];
-      f_y += sign * fy[s];
-      f_z += sign * fz[s];
-      t_x += torque[side][0][s];
-      t_y += torque[side][1][s];
-      t_z += torque[side][2][s];
+      const double* rec = ends + SlotOutputs::kEndWidth * static_cast<std::size_t>(entries[e]);
+      for (int q = 0; q < 6; ++q) ft[q] += rec[q];
     }
-    pfx[k] = f_x; pfy[k] = f_y; pfz[k] = f_z;
-    ptx[k] = t_x; pty[k] = t_y; ptz[k] = t_z;
+    pfx[k] = ft[0]; pfy[k] = ft[1]; pfz[k] = ft[2];
+    ptx[k] = ft[3]; pty[k] = ft[4]; ptz[k] = ft[5];
   }
 }
 

@@ -32,10 +32,11 @@ struct ForcePassSums {
 // lanes it flags, and the tail of the last block, through the scalar kernel.
 // Under a domain decomposition only the contacts whose end a is one of the rank's own
 // particles (index < `owned`) are added to the sums; each contact is then booked once.
-// The contact records of SlotOutputs (d, x, F_jkr, F_damp) are written only with
-// `keep_records`: no step reads them, only the observers (snapshots, checkpoints), and their
-// four stores cost up to 9 % of the pass (bench/RESULTS.md, session 17). Without it they are not
-// current (the forces and torques, and every sum, are the same either way).
+// The contact records of SlotOutputs (its field table: d, x, F_jkr, F_damp and the forces and
+// torques per slot) are written only with `keep_records`: no step reads them, only the
+// observers (snapshots, checkpoints), and their stores cost up to 9 % of the pass
+// (bench/RESULTS.md, sessions 17 and 23). Without it they are not current; the end records the
+// gather reads (SlotOutputs::ends), and every sum, are the same either way.
 ForcePassSums evaluate_contacts(const ContactLaw& law, const Particles& p, ContactMap& c, const Domain& dom, double Ldot,
                                 double damping_dt, std::size_t first_new, SlotOutputs& out, ForcePassSums init,
                                 std::int32_t owned = std::numeric_limits<std::int32_t>::max(), bool keep_records = true);
@@ -55,7 +56,7 @@ class GatherIndex {
  public:
   // Follows c's changes since the last sync (or rebuilds); then c's log is spent.
   void sync(ContactMap& c, std::size_t n_particles);
-  // F and T of every particle from the slot outputs.
+  // F and T of every particle from the slot outputs' end records (SlotOutputs::ends).
   void gather(Particles& p, const SlotOutputs& out, const Domain& dom) const;
   // The same for particles [begin, end) only, on the calling thread (the step fuses it with
   // the second kick block by block, so the kick reads F and T from L1).
