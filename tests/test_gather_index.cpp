@@ -5,8 +5,8 @@
 // scratch gives the same bits, as does a removal between the pass and the gather. Sizes: 40 particles
 // (with AVX-512, all of them through the 8-lane gather), 43 (the last 3 through the scalar
 // loop after it), and 525 on 2 threads (two blocks of the gather, the second with a tail). A
-// build without AVX-512 runs the scalar loop alone. The AVX-512 gathers are invisible to
-// AddressSanitizer: this oracle is what guards their bounds.
+// build without AVX-512 runs the scalar loop alone. The 8-lane gather reads its records by
+// index with intrinsic loads; this oracle, not only AddressSanitizer, guards their bounds.
 #include <doctest/doctest.h>
 #include <omp.h>
 
